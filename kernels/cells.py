@@ -22,6 +22,9 @@ exceed m c (the cells' design radius).
 """
 import warp as wp
 
+# forward-only solver kernels: no adjoint code (half the compile time)
+wp.set_module_options({"enable_backward": False})
+
 
 @wp.struct
 class CellGrid:

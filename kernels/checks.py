@@ -1,6 +1,9 @@
 """Run-time validity: NaN, the weakly-compressible density band, the domain."""
 import warp as wp
 
+# forward-only solver kernels: no adjoint code (half the compile time)
+wp.set_module_options({"enable_backward": False})
+
 
 @wp.kernel
 def validity_check(

@@ -14,6 +14,9 @@ import functools
 
 import warp as wp
 
+# forward-only solver kernels: no adjoint code (half the compile time)
+wp.set_module_options({"enable_backward": False})
+
 from .equations import (
     beta_hybrid,
     density_jump,
@@ -111,7 +114,7 @@ def density_gradient_pass(with_ghosts: bool):
     [kg/m^4] and renorm_fallback (1 where L_i = I was used).
     """
 
-    @wp.kernel(module="unique")
+    @wp.kernel(module="unique", enable_backward=False)
     def density_gradient(
         cells: CellGrid,
         ghost_cells: GhostCells,
@@ -223,7 +226,7 @@ def rates_pass(diffusion: str, frozen: bool, with_ghosts: bool = False):
                 out.diff = acc.diff + diffusion_term(2.0 * (1.0 - beta) * hyd, f_ij, nb.volume)
         return out
 
-    @wp.kernel(module="unique")
+    @wp.kernel(module="unique", enable_backward=False)
     def fluid_rates(
         cells: CellGrid,
         ghost_cells: GhostCells,

@@ -13,6 +13,9 @@ boundaries between sectors are then the outward bisectors at the corners
 """
 import warp as wp
 
+# forward-only solver kernels: no adjoint code (half the compile time)
+wp.set_module_options({"enable_backward": False})
+
 from .cells import CellGrid, row_span
 from .params import FluidParams
 from .smoothing import kernel_w
@@ -298,6 +301,7 @@ def mirror(v: wp.vec2, n: wp.vec2) -> wp.vec2:
 
 @wp.kernel
 def update_ghosts(
+    active_slots: wp.array(dtype=wp.int32),
     cells: CellGrid,
     x: wp.array(dtype=wp.vec2),
     u: wp.array(dtype=wp.vec2),
@@ -317,11 +321,13 @@ def update_ghosts(
     p_g = p_n + rho_n (g - a_wall) . (r_g - r_n), rho_g = rho0 + p_g / c0^2;
     free slip u_g = u_n + 2 ((u_wall - u_n) . n) n; no slip u_g = 2 u_wall - u_n;
     G_g = mirror(G_n - G_h) + G_h with the hydrostatic gradient G_h = rho_n (g - a)/c0^2.
+
+    One thread per slot in use (``active_slots``, ascending): a single-node ghost uses one of
+    its NODE_SLOTS slots, and a launch over all slots would leave 3 of 4 lanes of a warp idle
+    through the neighbour loops.
     """
-    s = wp.tid()
+    s = active_slots[wp.tid()]
     sector = ghosts.node_sector[s]
-    if sector == EMPTY_SLOT:
-        return
     g = s // NODE_SLOTS
     b = ghosts.body[g]
     off = solids.offset[b]

@@ -5,6 +5,9 @@ c = 1/2, 1/2, 1.  ``acc_*`` holds the running weighted sum of the k's.
 """
 import warp as wp
 
+# forward-only solver kernels: no adjoint code (half the compile time)
+wp.set_module_options({"enable_backward": False})
+
 
 @wp.kernel
 def rk4_stage(

@@ -1,6 +1,9 @@
 """Measurements at output/probe times: MLS pressure at points, Shepard sums, patch means."""
 import warp as wp
 
+# forward-only solver kernels: no adjoint code (half the compile time)
+wp.set_module_options({"enable_backward": False})
+
 from .cells import CellGrid
 from .ghosts import ANY_SECTOR, MODE_DRY, Solids, mls_interpolate, shepard_weight
 from .params import FluidParams

@@ -1,6 +1,9 @@
 """Device-side maxima and the time step: nothing is copied to the host per step."""
 import warp as wp
 
+# forward-only solver kernels: no adjoint code (half the compile time)
+wp.set_module_options({"enable_backward": False})
+
 from .params import FluidParams, StepControl
 
 

@@ -2,7 +2,7 @@
 # GPU figures of the open issues, in priority order, within one device call (<= 600 s); every
 # step writes under $OUT as it finishes, so a call cut short keeps what it did. Run again to
 # continue the deck (resumable) and to reach the later steps.
-#   [RESULTS=dir] OUT=runs/gpu bash tools/gpu_session.sh [deadline_seconds, default 585]
+#   [RESULTS=dir] [STEPS="bench breakwater ..."] OUT=runs/gpu bash tools/gpu_session.sh [deadline_seconds, default 585]
 # On the device machine: `RESULTS=$OUT OUT=/tmp/gpu bash tools/gpu_session.sh 500` (RESULTS first:
 # in `OUT=/tmp/gpu RESULTS=$OUT` bash expands $OUT after the first assignment, to /tmp/gpu).
 # OUT is the working folder (keep it across calls on a warm machine, e.g. /tmp/gpu); the small
@@ -10,7 +10,8 @@
 # Steps (skipped when their result is already in $OUT from an earlier call on this machine):
 #   bench (walls case, all sizes, CUDA, profile) -> breakwater 10 s (paper case, s/4) ->
 #   device tests -> cost comparison (2 s) -> horizontal deck (paper resolution, resumable) ->
-#   validation (still tank, thin wall full size, flume pairs)
+#   validation (still tank, thin wall full size, dam break, flume pairs); STEPS picks a subset
+#   (in this order whatever the order given).
 set -u
 OUT=${OUT:-runs/gpu}
 RESULTS=${RESULTS:-$OUT}
@@ -29,25 +30,26 @@ step() {  # step NAME MAX_SECONDS DONE_FILE command...
   timeout "$t" "$@" >> "$L" 2>&1; echo "rc=$? $(date +%T)" >> "$L"
   sync_out
 }
+STEPS=${STEPS:-"bench breakwater devices compare deck still wall dam flume"}
+want() { case " $STEPS " in *" $1 "*) return 0;; *) return 1;; esac; }
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv >> "$L" 2>&1
-step bench 150 "$OUT/bench_walls.json" python3 tools/bench.py --case walls --devices cuda --profile \
+git log -1 --format='commit %h %s' >> "$L" 2>/dev/null
+want bench && step bench 150 "$OUT/bench_walls.json" python3 tools/bench.py --case walls --devices cuda --profile \
   --target-seconds 1 --out "$OUT/bench_walls.json"
-step breakwater 120 "$OUT/breakwater/summary_done" sh -c "python3 tools/paper_cases.py run --case breakwater \
-  --device cuda --out $OUT/breakwater --t-end 10 --segment 0.5 --silent && touch $OUT/breakwater/summary_done"
-[ -e "$OUT/breakwater.tgz" ] || { [ -e "$OUT/breakwater/summary_done" ] && \
-  tar czf "$OUT/breakwater.tgz" --exclude=checkpoints -C "$OUT" breakwater; sync_out; }
-step devices 90 "$OUT/devices_done" sh -c "python3 -m pytest -q -s -rs -p no:cacheprovider tests/test_devices.py \
+want breakwater && step breakwater 200 "$OUT/breakwater/summary_done" sh -c "python3 tools/paper_cases.py run --case breakwater \
+  --device cuda --out $OUT/breakwater --t-end 10 --segment 1.0 --silent && touch $OUT/breakwater/summary_done"
+want breakwater && { [ -e "$OUT/breakwater.tgz" ] || { [ -e "$OUT/breakwater/summary_done" ] && \
+  tar czf "$OUT/breakwater.tgz" --exclude=checkpoints -C "$OUT" breakwater; sync_out; }; }
+want devices && step devices 90 "$OUT/devices_done" sh -c "python3 -m pytest -q -s -rs -p no:cacheprovider tests/test_devices.py \
   > $OUT/devices.log 2>&1; tail -3 $OUT/devices.log; touch $OUT/devices_done"
-step compare 200 "$OUT/compare_ghosts_h100.json" python3 tools/compare_ghosts.py --device cuda --t-end 2.0 \
+want compare && step compare 400 "$OUT/compare_ghosts_h100.json" python3 tools/compare_ghosts.py --device cuda --t-end 2.0 \
   --out "$OUT/compare_ghosts_h100.json"
-step deck 560 "$OUT/deck.tgz" sh -c "python3 tools/paper_cases.py run --case deck --device cuda --out /tmp/deck \
+want deck && step deck 590 "$OUT/deck.tgz" sh -c "python3 tools/paper_cases.py run --case deck --device cuda --out /tmp/deck \
   --segment 0.3 --wall-limit \$(( $DEADLINE - \$(date +%s) - 40 )) --silent; rc=\$?; \
   tar czf $OUT/deck_partial.tgz --exclude=checkpoints -C /tmp deck; [ \$rc = 0 ] && mv $OUT/deck_partial.tgz $OUT/deck.tgz; exit \$rc"
-step still 120 "$OUT/results_full_still.json" python3 tools/validate.py run --size full --device cuda --only still --out "$OUT"
-step wall 150 "$OUT/results_full_wall.json" python3 tools/validate.py run --size full --device cuda --only wall --out "$OUT"
-step flume_T2 150 "$OUT/results_full_flume_T2.json" python3 tools/validate.py run --size full --device cuda --only flume \
-  --flume-L 14 --flume-cases "2.0,0.3,0.04,1" --tag _T2 --out "$OUT"
-step flume_h04 120 "$OUT/results_full_flume_h04.json" python3 tools/validate.py run --size full --device cuda --only flume \
-  --flume-L 12 --flume-depths 2,3,4,5,6,7,8 --flume-cases "1.5,0.4,0.04,1" --tag _h04 --out "$OUT"
+want still && step still 120 "$OUT/results_full_still.json" python3 tools/validate.py run --size full --device cuda --only still --out "$OUT"
+want wall && step wall 150 "$OUT/results_full_wall.json" python3 tools/validate.py run --size full --device cuda --only wall --out "$OUT"
+want dam && step dam 100 "$OUT/results_full_dam.json" python3 tools/validate.py run --size full --device cuda --only dam --out "$OUT"
+want flume && step flume 300 "$OUT/results_full_flume.json" python3 tools/validate.py run --size full --device cuda --only flume --out "$OUT"
 echo "== end $(date +%T), $(left) s left" >> "$L"
 sync_out

@@ -360,6 +360,8 @@ class SolidSet:
         g.node_ref = wp.array(f32(node), dtype=wp.vec2, device=device)
         g.node_normal = wp.array(f32(normal), dtype=wp.vec2, device=device)
         g.node_sector = wp.array(i32(sector), dtype=wp.int32, device=device)
+        self.active_slots = wp.array(i32(np.flatnonzero(np.asarray(sector).reshape(-1) != kg.EMPTY_SLOT)),
+                                     dtype=wp.int32, device=device)
         ns = n * K
         g.p = _empty(float, device, ns)
         g.rho = wp.full(ns, numerics.rho0, dtype=float, device=device)
@@ -425,8 +427,8 @@ class SolidSet:
         if not self.n_ghosts:
             return
         self.kinematics(time, dt, c_stage)
-        wp.launch(kg.update_ghosts, dim=self.n_ghosts * K, device=self.device,
-                  inputs=[cells, state.x, state.u, state.rho, state.mass, self.ghosts, self.solids, prm,
+        wp.launch(kg.update_ghosts, dim=self.active_slots.shape[0], device=self.device,
+                  inputs=[self.active_slots, cells, state.x, state.u, state.rho, state.mass, self.ghosts, self.solids, prm,
                           self.MIN_NEIGHBOURS, self.MIN_DET_RATIO])
 
 
@@ -474,4 +476,5 @@ def empty_solids(device):
     g.wet_band = 0.0
     s.solids, s.ghosts = sol, g
     s.host_sector = np.zeros((0, K))
+    s.active_slots = _empty(wp.int32, device)
     return s
