@@ -192,15 +192,16 @@ def in_sector(x: wp.vec2, sector_body: int, sector: int, solids: Solids) -> bool
 
 
 @wp.func
-def shepard_weight(xp: wp.vec2, cells: CellGrid, x: wp.array(dtype=wp.vec2), rho: wp.array(dtype=float),
-                mass: wp.array(dtype=float), sector_body: int, sector: int, solids: Solids,
-                prm: FluidParams) -> wp.vec2:
-    """(sum_j W(xp - x_j) V_j, min_j |xp - x_j|^2) over the fluid within R of xp in (sector_body, sector)."""
+def shepard_partial(xp: wp.vec2, cells: CellGrid, x: wp.array(dtype=wp.vec2), rho: wp.array(dtype=float),
+                    mass: wp.array(dtype=float), sector_body: int, sector: int, solids: Solids,
+                    prm: FluidParams, lane: int, stride: int) -> wp.vec2:
+    """(sum_j W(xp - x_j) V_j, min_j |xp - x_j|^2) over every ``stride``-th candidate from ``lane`` of
+    each row: the share of one of ``stride`` threads working on the same point."""
     acc = float(0.0)
     r2_min = float(1.0e30)
     for row in range(cells.n_rows):
         span = row_span(cells, xp, row, prm.r_search)
-        for j in range(span[0], span[1]):
+        for j in range(span[0] + lane, span[1], stride):
             d = x[j] - xp
             r2 = wp.dot(d, d)
             if r2 < prm.r_cut2:
@@ -208,6 +209,27 @@ def shepard_weight(xp: wp.vec2, cells: CellGrid, x: wp.array(dtype=wp.vec2), rho
                     acc += kernel_w(r2, prm) * mass[j] / rho[j]
                     r2_min = wp.min(r2_min, r2)
     return wp.vec2(acc, r2_min)
+
+
+@wp.func
+def shepard_weight(xp: wp.vec2, cells: CellGrid, x: wp.array(dtype=wp.vec2), rho: wp.array(dtype=float),
+                   mass: wp.array(dtype=float), sector_body: int, sector: int, solids: Solids,
+                   prm: FluidParams) -> wp.vec2:
+    """(sum_j W(xp - x_j) V_j, min_j |xp - x_j|^2) over the fluid within R of xp in (sector_body, sector)."""
+    return shepard_partial(xp, cells, x, rho, mass, sector_body, sector, solids, prm, 0, 1)
+
+
+@wp.struct
+class MlsSums:
+    """Moment sums of the first-order MLS at a point (``mls_sums``): A = sum W b b^T V_j and
+    sum W b f_j V_j for f = p, u, w, the neighbour count and the nearest squared distance."""
+
+    a: wp.mat33
+    bp: wp.vec3
+    bu: wp.vec3
+    bw: wp.vec3
+    count: int
+    r2_min: float
 
 
 @wp.struct
@@ -220,6 +242,85 @@ class Interpolated:
     mode: int
     weight: float
     r2_min: float
+
+
+@wp.func
+def mls_sums(
+    xn: wp.vec2,
+    cells: CellGrid,
+    x: wp.array(dtype=wp.vec2),
+    u: wp.array(dtype=wp.vec2),
+    rho: wp.array(dtype=float),
+    mass: wp.array(dtype=float),
+    sector_body: int,
+    sector: int,
+    solids: Solids,
+    prm: FluidParams,
+    lane: int,
+    stride: int,
+) -> MlsSums:
+    """The MLS moment sums at xn over every ``stride``-th fluid candidate from ``lane`` of each row
+    (lane 0, stride 1: all of them), fluid of (sector_body, sector) within R only."""
+    out = MlsSums()
+    out.a = wp.mat33(0.0)
+    out.bp = wp.vec3(0.0)
+    out.bu = wp.vec3(0.0)
+    out.bw = wp.vec3(0.0)
+    out.count = 0
+    out.r2_min = 1.0e30
+    for row in range(cells.n_rows):
+        span = row_span(cells, xn, row, prm.r_search)
+        for j in range(span[0] + lane, span[1], stride):
+            d = x[j] - xn
+            r2 = wp.dot(d, d)
+            if r2 < prm.r_cut2:
+                if in_sector(x[j], sector_body, sector, solids):
+                    wv = kernel_w(r2, prm) * mass[j] / rho[j]
+                    b = wp.vec3(1.0, d[0], d[1])
+                    out.a += wp.outer(b, b) * wv
+                    pj = prm.c0 * prm.c0 * (rho[j] - prm.rho0)
+                    out.bp += b * (wv * pj)
+                    out.bu += b * (wv * u[j][0])
+                    out.bw += b * (wv * u[j][1])
+                    out.count += 1
+                    out.r2_min = wp.min(out.r2_min, r2)
+    return out
+
+
+@wp.func
+def mls_solve(sums: MlsSums, min_neighbours: int, min_det_ratio: float) -> Interpolated:
+    """First-order MLS of p and u from the moment sums (Marrone et al. 2011, sec. 3).
+
+    Basis b = (1, x_j - x_n, z_j - z_n), moment matrix A = sum W b b^T V_j; the
+    coefficients A^-1 sum W b f_j V_j give the value and the gradient. Where A is
+    ill-conditioned (det A / (A00 A11 A22) < min_det_ratio) or fewer than
+    min_neighbours fluid particles are found, Shepard (zeroth order) is used; with
+    none at all the point is dry (p = 0, u = 0).
+    """
+    a = sums.a
+    out = Interpolated()
+    out.weight = a[0, 0]
+    out.r2_min = sums.r2_min
+    out.grad_p = wp.vec2(0.0, 0.0)
+    if sums.count == 0 or a[0, 0] <= 0.0:
+        out.p = 0.0
+        out.u = wp.vec2(0.0, 0.0)
+        out.mode = MODE_DRY
+        return out
+    scale = a[0, 0] * a[1, 1] * a[2, 2]
+    det = wp.determinant(a)
+    if sums.count >= min_neighbours and scale > 0.0 and det > min_det_ratio * scale:
+        inv = wp.inverse(a)
+        cp = inv * sums.bp
+        out.p = cp[0]
+        out.grad_p = wp.vec2(cp[1], cp[2])
+        out.u = wp.vec2((inv * sums.bu)[0], (inv * sums.bw)[0])
+        out.mode = MODE_MLS
+    else:
+        out.p = sums.bp[0] / a[0, 0]
+        out.u = wp.vec2(sums.bu[0] / a[0, 0], sums.bw[0] / a[0, 0])
+        out.mode = MODE_SHEPARD
+    return out
 
 
 @wp.func
@@ -237,60 +338,11 @@ def mls_interpolate(
     min_neighbours: int,
     min_det_ratio: float,
 ) -> Interpolated:
-    """First-order MLS of p and u at xn from fluid within R (Marrone et al. 2011, sec. 3).
-
-    Basis b = (1, x_j - x_n, z_j - z_n), moment matrix A = sum W b b^T V_j; the
-    coefficients A^-1 sum W b f_j V_j give the value and the gradient. Where A is
-    ill-conditioned (det A / (A00 A11 A22) < min_det_ratio) or fewer than
-    min_neighbours fluid particles are found, Shepard (zeroth order) is used; with
-    none at all the point is dry (p = 0, u = 0). Only fluid in (sector_body,
-    sector) counts, so nodes and probes of thin bodies see one side only.
-    """
-    a = wp.mat33(0.0)
-    bp = wp.vec3(0.0)
-    bu = wp.vec3(0.0)
-    bw = wp.vec3(0.0)
-    count = int(0)
-    r2_min = float(1.0e30)
-    for row in range(cells.n_rows):
-        span = row_span(cells, xn, row, prm.r_search)
-        for j in range(span[0], span[1]):
-            d = x[j] - xn
-            r2 = wp.dot(d, d)
-            if r2 < prm.r_cut2:
-                if in_sector(x[j], sector_body, sector, solids):
-                    wv = kernel_w(r2, prm) * mass[j] / rho[j]
-                    b = wp.vec3(1.0, d[0], d[1])
-                    a += wp.outer(b, b) * wv
-                    pj = prm.c0 * prm.c0 * (rho[j] - prm.rho0)
-                    bp += b * (wv * pj)
-                    bu += b * (wv * u[j][0])
-                    bw += b * (wv * u[j][1])
-                    count += 1
-                    r2_min = wp.min(r2_min, r2)
-    out = Interpolated()
-    out.weight = a[0, 0]
-    out.r2_min = r2_min
-    out.grad_p = wp.vec2(0.0, 0.0)
-    if count == 0 or a[0, 0] <= 0.0:
-        out.p = 0.0
-        out.u = wp.vec2(0.0, 0.0)
-        out.mode = MODE_DRY
-        return out
-    scale = a[0, 0] * a[1, 1] * a[2, 2]
-    det = wp.determinant(a)
-    if count >= min_neighbours and scale > 0.0 and det > min_det_ratio * scale:
-        inv = wp.inverse(a)
-        cp = inv * bp
-        out.p = cp[0]
-        out.grad_p = wp.vec2(cp[1], cp[2])
-        out.u = wp.vec2((inv * bu)[0], (inv * bw)[0])
-        out.mode = MODE_MLS
-    else:
-        out.p = bp[0] / a[0, 0]
-        out.u = wp.vec2(bu[0] / a[0, 0], bw[0] / a[0, 0])
-        out.mode = MODE_SHEPARD
-    return out
+    """First-order MLS of p and u at xn from fluid within R (``mls_sums`` then ``mls_solve``), one
+    thread per point. Only fluid in (sector_body, sector) counts, so nodes and probes of thin
+    bodies see one side only."""
+    return mls_solve(mls_sums(xn, cells, x, u, rho, mass, sector_body, sector, solids, prm, 0, 1),
+                     min_neighbours, min_det_ratio)
 
 
 @wp.func
@@ -299,49 +351,16 @@ def mirror(v: wp.vec2, n: wp.vec2) -> wp.vec2:
     return v - 2.0 * wp.dot(v, n) * n
 
 
-@wp.kernel
-def update_ghosts(
-    active_slots: wp.array(dtype=wp.int32),
-    cells: CellGrid,
-    x: wp.array(dtype=wp.vec2),
-    u: wp.array(dtype=wp.vec2),
-    rho: wp.array(dtype=float),
-    mass: wp.array(dtype=float),
-    ghosts: Ghosts,
-    solids: Solids,
-    prm: FluidParams,
-    min_neighbours: int,
-    min_det_ratio: float,
-):
-    """Refresh every node slot: MLS at the node, then the ghost's values (DESIGN §2).
-
-    weight = min(uncovered share, wet share of the cell: node or foot in water, or a particle at
-    the node or touching the wall at the foot).
-
-    p_g = p_n + rho_n (g - a_wall) . (r_g - r_n), rho_g = rho0 + p_g / c0^2;
-    free slip u_g = u_n + 2 ((u_wall - u_n) . n) n; no slip u_g = 2 u_wall - u_n;
-    G_g = mirror(G_n - G_h) + G_h with the hydrostatic gradient G_h = rho_n (g - a)/c0^2.
-
-    One thread per slot in use (``active_slots``, ascending): a single-node ghost uses one of
-    its NODE_SLOTS slots, and a launch over all slots would leave 3 of 4 lanes of a warp idle
-    through the neighbour loops.
-    """
-    s = active_slots[wp.tid()]
-    sector = ghosts.node_sector[s]
-    g = s // NODE_SLOTS
-    b = ghosts.body[g]
-    off = solids.offset[b]
-    xg = ghosts.ref[g] + off
-    xn = ghosts.node_ref[s] + off
+@wp.func
+def write_ghost_slot(s: int, g: int, b: int, xg: wp.vec2, xn: wp.vec2, share: float, res: Interpolated,
+                     foot_sum: float, foot_r2: float, ghosts: Ghosts, solids: Solids, prm: FluidParams):
+    """The ghost values of slot s from the MLS at its node and the Shepard sum at its foot."""
     if s % NODE_SLOTS == 0:
         ghosts.x[g] = xg
-    share = uncovered_share(xg, b, wp.sqrt(ghosts.volume), solids)
-    ghosts.weight[s] = share
     if share <= 0.0:
+        ghosts.weight[s] = share
         ghosts.mode[s] = MODE_HIDDEN
         return
-    res = mls_interpolate(xn, cells, x, u, rho, mass, ghosts.sector_body[g], sector, solids, prm,
-                          min_neighbours, min_det_ratio)
     # A ghost mirrors the fluid at its node, and it stands behind a piece of wall, its foot
     # (halfway to the node; the corner point for a corner ghost). Its cell is wet when the node
     # is in water or the wall at its foot is wetted (Shepard sums against the rest-state
@@ -351,11 +370,10 @@ def update_ghosts(
     # are both dry. min, not the product: near a moving body the node's Shepard deficit is
     # the body itself, already in ``share``.
     spacing = wp.sqrt(ghosts.volume)
-    foot = shepard_weight(0.5 * (xg + xn), cells, x, rho, mass, ghosts.sector_body[g], sector, solids, prm)
     wet = wp.max(wet_share(res.weight, ghosts.full_weight[s], ghosts.wet_band),
-                 wet_share(foot[0], ghosts.foot_weight[s], ghosts.wet_band))
+                 wet_share(foot_sum, ghosts.foot_weight[s], ghosts.wet_band))
     wet = wp.max(wet, wp.clamp(3.0 - 3.0 * wp.sqrt(res.r2_min) / spacing, 0.0, 1.0))
-    wet = wp.max(wet, wp.clamp((FOOT_R1 - wp.sqrt(foot[1]) / spacing) / (FOOT_R1 - FOOT_R0), 0.0, 1.0))
+    wet = wp.max(wet, wp.clamp((FOOT_R1 - wp.sqrt(foot_r2) / spacing) / (FOOT_R1 - FOOT_R0), 0.0, 1.0))
     ghosts.weight[s] = wp.min(share, wet)
     uw = solids.velocity[b]
     acc = prm.gravity - solids.accel[b]
@@ -380,6 +398,88 @@ def update_ghosts(
     else:
         ghosts.grad_rho[s] = g_h
     ghosts.mode[s] = res.mode
+
+
+@wp.kernel
+def update_ghosts(
+    active_slots: wp.array(dtype=wp.int32),
+    lanes: int,
+    cells: CellGrid,
+    x: wp.array(dtype=wp.vec2),
+    u: wp.array(dtype=wp.vec2),
+    rho: wp.array(dtype=float),
+    mass: wp.array(dtype=float),
+    ghosts: Ghosts,
+    solids: Solids,
+    prm: FluidParams,
+    min_neighbours: int,
+    min_det_ratio: float,
+):
+    """Refresh every node slot: MLS at the node, then the ghost's values (DESIGN §2).
+
+    weight = min(uncovered share, wet share of the cell: node or foot in water, or a particle at
+    the node or touching the wall at the foot).
+
+    p_g = p_n + rho_n (g - a_wall) . (r_g - r_n), rho_g = rho0 + p_g / c0^2;
+    free slip u_g = u_n + 2 ((u_wall - u_n) . n) n; no slip u_g = 2 u_wall - u_n;
+    G_g = mirror(G_n - G_h) + G_h with the hydrostatic gradient G_h = rho_n (g - a)/c0^2.
+
+    Launched tiled: one block of ``lanes`` threads per slot in use (``active_slots``), the
+    lanes share the node's and the foot's neighbour loops and the block sums their parts
+    (``wp.tile_sum``); lane 0 writes. A thread per slot left the GPU nearly idle: a few
+    thousand threads each running two loops of ~100 candidates (0.55 ms per step on an H100
+    whatever the particle count). On the CPU lanes = 1.
+    """
+    blk, lane = wp.tid()
+    s = active_slots[blk]
+    sector = ghosts.node_sector[s]
+    g = s // NODE_SLOTS
+    b = ghosts.body[g]
+    off = solids.offset[b]
+    xg = ghosts.ref[g] + off
+    xn = ghosts.node_ref[s] + off
+    share = uncovered_share(xg, b, wp.sqrt(ghosts.volume), solids)
+    sb = ghosts.sector_body[g]
+    part = MlsSums()
+    foot = wp.vec2(0.0, 1.0e30)
+    if share > 0.0:
+        part = mls_sums(xn, cells, x, u, rho, mass, sb, sector, solids, prm, lane, lanes)
+        foot = shepard_partial(0.5 * (xg + xn), cells, x, rho, mass, sb, sector, solids, prm, lane, lanes)
+    else:
+        part.a = wp.mat33(0.0)
+        part.bp = wp.vec3(0.0)
+        part.bu = wp.vec3(0.0)
+        part.bw = wp.vec3(0.0)
+        part.count = 0
+        part.r2_min = 1.0e30
+    pa = part.a
+    pp = part.bp
+    pu = part.bu
+    pw = part.bw
+    pc = part.count
+    pr = part.r2_min
+    ta = wp.tile_sum(wp.tile(pa, preserve_type=True))
+    tp = wp.tile_sum(wp.tile(pp, preserve_type=True))
+    tu = wp.tile_sum(wp.tile(pu, preserve_type=True))
+    tw = wp.tile_sum(wp.tile(pw, preserve_type=True))
+    tc = wp.tile_sum(wp.tile(pc))
+    tr = wp.tile_min(wp.tile(pr))
+    sums = MlsSums()
+    sums.a = ta[0]
+    sums.bp = tp[0]
+    sums.bu = tu[0]
+    sums.bw = tw[0]
+    sums.count = tc[0]
+    sums.r2_min = tr[0]
+    f0 = foot[0]
+    f1 = foot[1]
+    tf0 = wp.tile_sum(wp.tile(f0))
+    tf1 = wp.tile_min(wp.tile(f1))
+    foot_sum = tf0[0]
+    foot_r2 = tf1[0]
+    if lane == 0:
+        write_ghost_slot(s, g, b, xg, xn, share, mls_solve(sums, min_neighbours, min_det_ratio), foot_sum, foot_r2,
+                         ghosts, solids, prm)
 
 
 @wp.kernel

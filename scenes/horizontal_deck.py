@@ -11,10 +11,14 @@ face (Fig. 6), the vertical load on the deck, and a gauge in front of it for the
     wsph run scenes/horizontal_deck.py --device cuda
     wsph run scenes/horizontal_deck.py --set deck_thickness=0.08 --set dx=0.02 --t-end 4   # coarse look
 
-Start-up: the paddle's velocity is ramped in over ``ramp_periods`` T = 0.2 s. Started at full
-speed (S0/2 w = 0.79 m/s at t = 0) the acoustic front it sends along the bed left the 5 % density
-band within 0.03 s (H100, dx = H_d/4; and at dx = 0.01 on the CPU); a ramp of 0.1 T keeps it
-within 2.3 % and delays the wave by about 0.1 s against the paper's clock.
+Start-up: the paddle's displacement is ramped in over ``ramp_periods`` T = 1 s, r(t) = (1 - cos(pi t
+/ t_r)) / 2. After the ramp the paddle follows S0/2 sin(w t) exactly (no phase lag), so the
+paper's clock holds for the waves made after it (those at the deck from about 2.5 s). Started at
+full speed (S0/2 w = 0.79 m/s at t = 0) the acoustic front it sends along the bed left the 5 %
+density band within 0.03 s (H100, dx = H_d/4); a ramp of 0.1 T drives the paddle at up to 19.6 m/s^2
+and 1.24 m/s (the ramp's own term r' f), and a particle at the paddle face left the band at
+t = 0.25 s, just after the ramp's 19.6 m/s^2 deceleration (H100, dx = H_d/4);
+0.5 T keeps the paddle within 3.4 m/s^2 and 0.79 m/s (the steady motion's 2.5 m/s^2).
 
 Note on the stroke: with S0/2 = 0.25 m (a 0.5 m full stroke) Biesel's transfer function gives
 H of about 0.45 m in 0.65 m of water, a steep wave near breaking; the paper's text gives S0/2.
@@ -25,7 +29,7 @@ from wsph.motion import PistonSine
 SNAPSHOTS = (3.15, 3.27, 3.39, 3.45, 3.53)
 
 
-def build(dx=None, depth=0.65, L=9.0, stroke_half=0.25, T=2.0, ramp_periods=0.1, deck_length=0.61,
+def build(dx=None, depth=0.65, L=9.0, stroke_half=0.25, T=2.0, ramp_periods=0.5, deck_length=0.61,
           deck_thickness=0.0115, deck_top_above_swl=0.0525, deck_x=2.0, ghosts="auto", t_end=3.6,
           output_every=0.05, probe_every=0.005, diffusion="hybrid"):
     """dx [m] (default deck_thickness / 4), depth [m], L [m] flume length, stroke_half [m] = S0/2,

@@ -6,7 +6,7 @@
 # On the device machine: `RESULTS=$OUT OUT=/tmp/gpu bash tools/gpu_session.sh 500` (RESULTS first:
 # in `OUT=/tmp/gpu RESULTS=$OUT` bash expands $OUT after the first assignment, to /tmp/gpu).
 # OUT is the working folder (keep it across calls on a warm machine, e.g. /tmp/gpu); the small
-# results (json, logs, tgz) are copied to RESULTS (the device call's $OUT) after every step.
+# results (json, logs, npz, tgz; a tgz over 15 MB in parts NAME.tgz_partaa, ...: cat them) are copied to RESULTS (the device call's $OUT) after every step.
 # Steps (skipped when their result is already in $OUT from an earlier call on this machine):
 #   bench (walls case, all sizes, CUDA, profile) -> breakwater 10 s (paper case, s/4) ->
 #   device tests -> cost comparison (2 s) -> horizontal deck (paper resolution, resumable) ->
@@ -20,7 +20,7 @@ mkdir -p "$OUT"
 L="$OUT/session.log"
 export PYTHONUNBUFFERED=1
 left() { echo $(( DEADLINE - $(date +%s) )); }
-sync_out() { [ "$RESULTS" = "$OUT" ] || { mkdir -p "$RESULTS"; cp -u "$OUT"/*.json "$OUT"/*.log "$OUT"/*.tgz "$RESULTS"/ 2>/dev/null; }; }
+sync_out() { [ "$RESULTS" = "$OUT" ] || { mkdir -p "$RESULTS"; cp -u "$OUT"/*.json "$OUT"/*.log "$OUT"/*.tgz "$OUT"/*.npz "$OUT"/*.tgz_part* "$RESULTS"/ 2>/dev/null; }; }
 step() {  # step NAME MAX_SECONDS DONE_FILE command...
   local name=$1 max=$2 done=$3; shift 3
   [ -e "$done" ] && { echo "== $name: done before" >> "$L"; return; }
@@ -30,7 +30,7 @@ step() {  # step NAME MAX_SECONDS DONE_FILE command...
   timeout "$t" "$@" >> "$L" 2>&1; echo "rc=$? $(date +%T)" >> "$L"
   sync_out
 }
-STEPS=${STEPS:-"bench breakwater devices compare deck still wall dam flume"}
+STEPS=${STEPS:-"bench breakwater devices compare deck diag still wall dam flume"}
 want() { case " $STEPS " in *" $1 "*) return 0;; *) return 1;; esac; }
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv >> "$L" 2>&1
 git log -1 --format='commit %h %s' >> "$L" 2>/dev/null
@@ -44,9 +44,12 @@ want devices && step devices 90 "$OUT/devices_done" sh -c "python3 -m pytest -q 
   > $OUT/devices.log 2>&1; tail -3 $OUT/devices.log; touch $OUT/devices_done"
 want compare && step compare 400 "$OUT/compare_ghosts_h100.json" python3 tools/compare_ghosts.py --device cuda --t-end 2.0 \
   --out "$OUT/compare_ghosts_h100.json"
-want deck && step deck 590 "$OUT/deck.tgz" sh -c "python3 tools/paper_cases.py run --case deck --device cuda --out /tmp/deck \
-  --segment 0.3 --wall-limit \$(( $DEADLINE - \$(date +%s) - 40 )) --silent; rc=\$?; \
-  tar czf $OUT/deck_partial.tgz --exclude=checkpoints -C /tmp deck; [ \$rc = 0 ] && mv $OUT/deck_partial.tgz $OUT/deck.tgz; exit \$rc"
+want deck && step deck ${DECK_LIMIT:-590} "$OUT/deck.tgz" sh -c "python3 tools/paper_cases.py run --case deck --device cuda --out /tmp/deck \
+  --segment 0.3 --wall-limit \$(( ${DECK_LIMIT:-590} < $DEADLINE - \$(date +%s) ? ${DECK_LIMIT:-590} - 40 : $DEADLINE - \$(date +%s) - 40 )) --silent; rc=\$?; \
+  tar czf $OUT/deck_partial.tgz --exclude=checkpoints -C /tmp deck; [ \$rc = 0 ] && mv $OUT/deck_partial.tgz $OUT/deck.tgz; \
+  for f in $OUT/deck*.tgz; do [ \$(stat -c %s \$f) -gt 15000000 ] && split -b 15000000 \$f \${f}_part && rm \$f; done; exit \$rc"
+want diag && step diag 200 "$OUT/diag_breakwater.npz" python3 tools/diag_failure.py scenes/perforated_breakwater.py \
+  --t-start 5.80 --t-end 6.30 --box 3.30,3.62,0.25,0.60 --every 0.0002 --frames 80 --device cuda --out "$OUT/diag_breakwater.npz"
 want still && step still 120 "$OUT/results_full_still.json" python3 tools/validate.py run --size full --device cuda --only still --out "$OUT"
 want wall && step wall 150 "$OUT/results_full_wall.json" python3 tools/validate.py run --size full --device cuda --only wall --out "$OUT"
 want dam && step dam 100 "$OUT/results_full_dam.json" python3 tools/validate.py run --size full --device cuda --only dam --out "$OUT"

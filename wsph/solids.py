@@ -289,6 +289,8 @@ class SolidSet:
 
     MIN_NEIGHBOURS = 6
     MIN_DET_RATIO = 1e-3
+    #: CUDA threads sharing one node slot's neighbour loops (one warp)
+    GHOST_LANES = 32
 
     def __init__(self, container, bodies, blocks, numerics, device, t_end, r_search):
         self.device = device
@@ -427,10 +429,10 @@ class SolidSet:
         if not self.n_ghosts:
             return
         self.kinematics(time, dt, c_stage)
-        wp.launch(kg.update_ghosts, dim=self.active_slots.shape[0], device=self.device,
-                  inputs=[self.active_slots, cells, state.x, state.u, state.rho, state.mass, self.ghosts, self.solids, prm,
-                          self.MIN_NEIGHBOURS, self.MIN_DET_RATIO])
-
+        lanes = self.GHOST_LANES if wp.get_device(self.device).is_cuda else 1
+        wp.launch_tiled(kg.update_ghosts, dim=[self.active_slots.shape[0]], block_dim=lanes, device=self.device,
+                        inputs=[self.active_slots, lanes, cells, state.x, state.u, state.rho, state.mass,
+                                self.ghosts, self.solids, prm, self.MIN_NEIGHBOURS, self.MIN_DET_RATIO])
 
     def mode_counts(self) -> dict:
         """Node slots by interpolation mode (MLS, Shepard fallback, dry, hidden)."""
