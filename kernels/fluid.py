@@ -40,6 +40,10 @@ from .smoothing import kernel_w
 
 DIFFUSION_FORMS = ("none", "mc", "delta", "hybrid")
 
+#: the two neighbour passes are compiled with fast math (approximate division and exp, ~2 ulp):
+#: they are arithmetic-bound on the GPU, and their float32 sums carry larger rounding anyway
+FAST_MATH = True
+
 
 @wp.struct
 class Neighbour:
@@ -114,7 +118,7 @@ def density_gradient_pass(with_ghosts: bool):
     [kg/m^4] and renorm_fallback (1 where L_i = I was used).
     """
 
-    @wp.kernel(module="unique", enable_backward=False)
+    @wp.kernel(module="unique", enable_backward=False, module_options={"fast_math": FAST_MATH})
     def density_gradient(
         cells: CellGrid,
         ghost_cells: GhostCells,
@@ -226,7 +230,7 @@ def rates_pass(diffusion: str, frozen: bool, with_ghosts: bool = False):
                 out.diff = acc.diff + diffusion_term(2.0 * (1.0 - beta) * hyd, f_ij, nb.volume)
         return out
 
-    @wp.kernel(module="unique", enable_backward=False)
+    @wp.kernel(module="unique", enable_backward=False, module_options={"fast_math": FAST_MATH})
     def fluid_rates(
         cells: CellGrid,
         ghost_cells: GhostCells,

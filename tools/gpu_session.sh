@@ -34,14 +34,18 @@ STEPS=${STEPS:-"bench breakwater devices compare deck diag still wall dam flume"
 want() { case " $STEPS " in *" $1 "*) return 0;; *) return 1;; esac; }
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv >> "$L" 2>&1
 git log -1 --format='commit %h %s' >> "$L" 2>/dev/null
+want devices && step devices 90 "$OUT/devices_done" sh -c "python3 -m pytest -q -s -rs -p no:cacheprovider tests/test_devices.py \
+  > $OUT/devices.log 2>&1; tail -3 $OUT/devices.log; touch $OUT/devices_done"
+# the tiled ghost MLS is new on CUDA: if the device tests fail, run the rest with one thread per slot
+grep -Eq "failed|error" "$OUT/devices.log" 2>/dev/null && { export WSPH_GHOST_LANES=1; echo "== devices failed: WSPH_GHOST_LANES=1" >> "$L"; }
 want bench && step bench 150 "$OUT/bench_walls.json" python3 tools/bench.py --case walls --devices cuda --profile \
   --target-seconds 1 --out "$OUT/bench_walls.json"
+want bench && [ -z "${WSPH_GHOST_LANES:-}" ] && step bench_lanes1 60 "$OUT/bench_walls_lanes1.json" env WSPH_GHOST_LANES=1 \
+  python3 tools/bench.py --case walls --devices cuda --profile --sizes 2e4 8e4 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_lanes1.json"
 want breakwater && step breakwater 200 "$OUT/breakwater/summary_done" sh -c "python3 tools/paper_cases.py run --case breakwater \
   --device cuda --out $OUT/breakwater --t-end 10 --segment 1.0 --silent && touch $OUT/breakwater/summary_done"
 want breakwater && { [ -e "$OUT/breakwater.tgz" ] || { [ -e "$OUT/breakwater/summary_done" ] && \
   tar czf "$OUT/breakwater.tgz" --exclude=checkpoints -C "$OUT" breakwater; sync_out; }; }
-want devices && step devices 90 "$OUT/devices_done" sh -c "python3 -m pytest -q -s -rs -p no:cacheprovider tests/test_devices.py \
-  > $OUT/devices.log 2>&1; tail -3 $OUT/devices.log; touch $OUT/devices_done"
 want compare && step compare 400 "$OUT/compare_ghosts_h100.json" python3 tools/compare_ghosts.py --device cuda --t-end 2.0 \
   --out "$OUT/compare_ghosts_h100.json"
 want deck && step deck ${DECK_LIMIT:-590} "$OUT/deck.tgz" sh -c "python3 tools/paper_cases.py run --case deck --device cuda --out /tmp/deck \

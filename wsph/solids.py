@@ -20,6 +20,7 @@ Set-up (numpy) follows DESIGN §2:
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -289,8 +290,9 @@ class SolidSet:
 
     MIN_NEIGHBOURS = 6
     MIN_DET_RATIO = 1e-3
-    #: CUDA threads sharing one node slot's neighbour loops (one warp)
-    GHOST_LANES = 32
+    #: CUDA threads sharing one node slot's neighbour loops (one warp); WSPH_GHOST_LANES=1 gives
+    #: the one-thread-per-slot launch (a fallback and a baseline for tools/bench.py)
+    GHOST_LANES = int(os.environ.get("WSPH_GHOST_LANES", "32"))
 
     def __init__(self, container, bodies, blocks, numerics, device, t_end, r_search):
         self.device = device
