@@ -41,7 +41,7 @@ grep -Eq "failed|error" "$OUT/devices.log" 2>/dev/null && { export WSPH_GHOST_LA
 want bench && step bench 150 "$OUT/bench_walls.json" python3 tools/bench.py --case walls --devices cuda --profile \
   --target-seconds 1 --out "$OUT/bench_walls.json"
 want bench && [ -z "${WSPH_GHOST_LANES:-}" ] && step bench_lanes1 60 "$OUT/bench_walls_lanes1.json" env WSPH_GHOST_LANES=1 \
-  python3 tools/bench.py --case walls --devices cuda --profile --sizes 2e4 8e4 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_lanes1.json"
+  python3 tools/bench.py --case walls --devices cuda --profile --sizes 8e4 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_lanes1.json"
 want breakwater && step breakwater 200 "$OUT/breakwater/summary_done" sh -c "python3 tools/paper_cases.py run --case breakwater \
   --device cuda --out $OUT/breakwater --t-end 10 --segment 1.0 --silent && touch $OUT/breakwater/summary_done"
 want breakwater && { [ -e "$OUT/breakwater.tgz" ] || { [ -e "$OUT/breakwater/summary_done" ] && \
