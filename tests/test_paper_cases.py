@@ -16,6 +16,22 @@ wp.config.quiet = True
 SCENES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scenes")
 
 
+def test_horizontal_deck_paddle_start_is_gentle():
+    """The deck's default start-up (ramp 0.5 T) keeps the paddle within the steady motion's
+    speed S0/2 w and within 1.5 x its acceleration S0/2 w^2; the 0.1 T ramp of an earlier default
+    overshot to 1.24 m/s and 19.6 m/s^2 (a particle at the paddle face left the density band at
+    t = 0.25 s on the H100). Checked on the motion table the solver interpolates (T / 2000 steps)."""
+    sc = wsph.load_scene(os.path.join(SCENES, "horizontal_deck.py"), dx=0.02, t_end=3.6)
+    motion = [b.motion for b in sc.bodies if b.motion is not None][0]
+    t = np.arange(0.0, 3.6, motion.period / 2000.0)
+    _, v, a = motion.sample(t)
+    w = 2 * np.pi / motion.period
+    a1 = 0.5 * motion.stroke
+    assert np.abs(v[:, 0]).max() <= a1 * w * 1.001
+    assert np.abs(a[:, 0]).max() <= 1.5 * a1 * w * w
+    late = t >= motion.ramp
+    x, _, _ = motion.sample(t[late])
+    np.testing.assert_allclose(x[:, 0], a1 * np.sin(w * t[late]), atol=1e-12)  # no phase lag after the ramp
 
 
 def test_perforated_breakwater_ci_size():
