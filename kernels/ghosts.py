@@ -245,6 +245,19 @@ class Interpolated:
 
 
 @wp.func
+def empty_mls_sums() -> MlsSums:
+    """Moment sums over no neighbour (a dry point)."""
+    out = MlsSums()
+    out.a = wp.mat33(0.0)
+    out.bp = wp.vec3(0.0)
+    out.bu = wp.vec3(0.0)
+    out.bw = wp.vec3(0.0)
+    out.count = 0
+    out.r2_min = 1.0e30
+    return out
+
+
+@wp.func
 def mls_sums(
     xn: wp.vec2,
     cells: CellGrid,
@@ -261,13 +274,7 @@ def mls_sums(
 ) -> MlsSums:
     """The MLS moment sums at xn over every ``stride``-th fluid candidate from ``lane`` of each row
     (lane 0, stride 1: all of them), fluid of (sector_body, sector) within R only."""
-    out = MlsSums()
-    out.a = wp.mat33(0.0)
-    out.bp = wp.vec3(0.0)
-    out.bu = wp.vec3(0.0)
-    out.bw = wp.vec3(0.0)
-    out.count = 0
-    out.r2_min = 1.0e30
+    out = empty_mls_sums()
     for row in range(cells.n_rows):
         span = row_span(cells, xn, row, prm.r_search)
         for j in range(span[0] + lane, span[1], stride):
@@ -440,18 +447,11 @@ def update_ghosts(
     xn = ghosts.node_ref[s] + off
     share = uncovered_share(xg, b, wp.sqrt(ghosts.volume), solids)
     sb = ghosts.sector_body[g]
-    part = MlsSums()
+    part = empty_mls_sums()
     foot = wp.vec2(0.0, 1.0e30)
     if share > 0.0:
         part = mls_sums(xn, cells, x, u, rho, mass, sb, sector, solids, prm, lane, lanes)
         foot = shepard_partial(0.5 * (xg + xn), cells, x, rho, mass, sb, sector, solids, prm, lane, lanes)
-    else:
-        part.a = wp.mat33(0.0)
-        part.bp = wp.vec3(0.0)
-        part.bu = wp.vec3(0.0)
-        part.bw = wp.vec3(0.0)
-        part.count = 0
-        part.r2_min = 1.0e30
     pa = part.a
     pp = part.bp
     pu = part.bu
