@@ -1,0 +1,86 @@
+"""The row-slide stiffness of the still tank's square lattice (docs/open/still-tank-drift.md).
+
+    python tools/lattice_stiffness.py [--dx 0.005] [--rows 0,10,40] [--device cpu]
+
+1. Lattice sum (numpy): a row of particles displaced by delta along x, relative to the rows above
+   and below, feels -(2 p / rho) d/d(delta) sum_j W V_j, i.e. a stiffness kappa = (2 p / rho) S''
+   with S'' = sum over the lattice sites off the row of d^2 W / dx^2. For a kernel whose lattice sum
+   is translation invariant S'' = 0; the Gaussian cut at R = 3h (h = 4/3 dx) gives S'' dx^2 =
+   -1.46e-3 (a negative stiffness: the slide grows), the uncut Gaussian -1.1e-6.
+2. The solver (static, u = 0, densities as built): each listed row of the still tank is shifted by
+   0.01, 0.05 and 0.1 dx and the change of its mean du/dt over the columns 8 dx or more from the
+   side walls is printed with kappa = (du/dt) / shift [1/s^2] and the prediction of 1. from the
+   row's hydrostatic pressure.
+"""
+import argparse
+import math
+import os
+import sys
+
+import numpy as np
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, ROOT)
+
+
+def lattice_s2(cut=True, h_over_dx=4.0 / 3.0):
+    """S'' dx^2 of the normalised Gaussian (cut and shifted at R = 3h, or not) on the unit lattice."""
+    h = h_over_dx
+    r_cut2 = (3.0 * h) ** 2 * (1.0 - 1e-4)
+    shift = math.exp(-9.0) if cut else 0.0
+    norm = 1.0 / (math.pi * h * h * ((1.0 - 10.0 * math.exp(-9.0)) if cut else 1.0))
+    m = 8
+    sites = np.array([(i, j) for i in range(-m, m + 1) for j in range(-m, m + 1) if j != 0], dtype=float)
+
+    def w(p):
+        r2 = np.sum(p * p, axis=-1)
+        val = norm * (np.exp(-r2 / h**2) - shift)
+        return np.where(r2 < r_cut2, val, 0.0) if cut else val
+
+    e = 1e-3
+    ex = np.array([e, 0.0])
+    return float(np.sum((w(sites + ex) - 2.0 * w(sites) + w(sites - ex)) / e**2))
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--dx", type=float, default=0.005)
+    p.add_argument("--rows", default="0,10,40")
+    p.add_argument("--device", default="cpu")
+    a = p.parse_args(argv)
+    s_cut, s_full = lattice_s2(True), lattice_s2(False)
+    print(f"lattice sum S'' dx^2: Gaussian cut at 3h {s_cut:+.4e}, uncut {s_full:+.4e}")
+
+    import wsph
+    from wsph.simulation import Simulation
+
+    H, g, dx = 0.3, 9.81, a.dx
+    sc = wsph.load_scene(os.path.join(ROOT, "scenes", "still_tank.py"), dx=dx, t_end=1.0)
+    sim = Simulation(sc, device=a.device)
+    s = sim.solver
+    st0 = s.save_state()
+    ids = st0["ids"]
+    x0 = st0["x"].astype(np.float64)
+    row = np.round(x0[:, 1] / dx - 0.5).astype(int)
+    col = np.round(x0[:, 0] / dx - 0.5).astype(int)
+    inner = (col >= 8) & (col <= col.max() - 8)
+    base = s.rates()["du_dt"]  # id order
+    row_id = np.empty_like(row)
+    row_id[ids] = row
+    inner_id = np.empty_like(inner)
+    inner_id[ids] = inner
+    for r in (int(v) for v in a.rows.split(",")):
+        depth = H - (r + 0.5) * dx
+        predicted = -2.0 * g * depth * s_cut / dx**2
+        for frac in (0.01, 0.05, 0.1):
+            s.load_state(st0)
+            xs = st0["x"].copy()
+            xs[row == r, 0] += frac * dx
+            s.state.x.assign(xs.astype(np.float32))
+            acc = (s.rates()["du_dt"] - base)[(row_id == r) & inner_id, 0].mean()
+            print(f"row {r:3d} (depth {depth:.3f} m) shifted {frac:.2f} dx: mean du/dt {acc:+.4e} m/s^2, "
+                  f"kappa {acc / (frac * dx):+8.1f} 1/s^2 (lattice sum: {predicted:+8.1f})", flush=True)
+
+
+if __name__ == "__main__":
+    main()
