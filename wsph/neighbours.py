@@ -1,4 +1,4 @@
-"""Neighbour search: fluid particles sorted by cell, and a ``wp.HashGrid`` for ghosts.
+"""Neighbour search: fluid particles sorted by cell every step, ghosts sorted by cell once.
 
 ``CellList`` (fluid) keeps the particle arrays sorted by a fixed grid of square
 cells of side (R + skin) / reach over the scene's domain, re-sorted at the start of every
