@@ -27,6 +27,9 @@ NODE_SLOTS = wp.constant(4)
 # wall is sqrt(5)/2 dx = 1.118 dx from the corner particle
 FOOT_R0 = wp.constant(0.75)
 FOOT_R1 = wp.constant(1.05)
+# a node whose Shepard sum is below this share of its rest value is near a free surface: its MLS
+# value there extrapolates a film or a surface layer, and its ghost takes no tension (p_g >= 0)
+IMMERSED = wp.constant(0.9)
 ANY_SECTOR = wp.constant(-1)
 EMPTY_SLOT = wp.constant(-2)
 
@@ -390,6 +393,12 @@ def write_ghost_slot(s: int, g: int, b: int, xg: wp.vec2, xn: wp.vec2, share: fl
         un = uw
     rho_n = prm.rho0 + res.p / c2
     p_g = res.p + rho_n * wp.dot(acc, xg - xn)
+    # A wall does not pull on a film: at a node near a free surface the linear MLS extrapolates
+    # the film's profile into suction (-0.1 to -2 kPa), and the ghosts then drew a film moving
+    # at 0.3 m/s towards a dry wall 0.25 dx into it within 0.12 s, one at 1 m/s 2.4 dx
+    # (tools/film_wall.py). Deeper nodes keep their tension (a paddle's suction stroke).
+    if res.weight < IMMERSED * ghosts.full_weight[s]:
+        p_g = wp.max(p_g, 0.0)
     n = ghosts.node_normal[s]
     ghosts.p[s] = p_g
     ghosts.rho[s] = prm.rho0 + p_g / c2
