@@ -204,6 +204,34 @@ def test_still_tank_every_particle_within_a_tenth_of_dx():
     assert np.hypot(d["x"] - d0["x"], d["z"] - d0["z"]).max() < 0.1 * dx
 
 
+@pytest.mark.parametrize("ghosts, thickness", [("auto", 4), ("classical", 10)])
+def test_film_against_a_dry_wall_stays_out(ghosts, thickness):
+    """A film two particles thick falling at 1.5 m/s along a dry wall and moving towards it at
+    1 m/s (dx = 4.5 mm, the breakwater's s/4; c0 = 31.3 m/s) never gets behind the face.
+
+    Ghosts of nodes near a free surface take no tension: with the MLS-extrapolated suction of a
+    film, the wall drew the film 0.6 dx into itself within 0.03 s and 2.4 dx by 0.06 s (both
+    wall kinds; tools/film_wall.py). Checked every 5 ms over 0.06 s: no film particle behind
+    the face, none inside a solid, none outside the density band."""
+    dx = 0.0045
+    sc = wsph.Scene(name="film", dx=dx, t_end=0.06, still_water=0.3)
+    sc.tank(0.0, 1.0, 0.0, 1.0)
+    x0 = sc.snap(0.5)
+    x1 = x0 + thickness * dx
+    z0, z1 = sc.snap(0.1), sc.snap(0.4)
+    sc.rectangle("wall", x0, x1, z0, z1, ghosts=ghosts)
+    sc.set_numerics(c0=31.3)
+    sc.fluid_block(x1, x1 + 2 * dx, sc.snap(0.3), sc.snap(0.38), velocity=(-1.0, -1.5), hydrostatic=False)
+    sim = Simulation(sc, device="cpu")
+    for t in np.arange(0.005, 0.06 + 1e-9, 0.005):
+        sim.solver.advance_to(float(t))
+        d = sim.fluid()
+        beside = (d["z"] > z0) & (d["z"] < z1) & (d["x"] > x0)
+        assert np.all(d["x"][beside] > x1), f"t = {t:.3f} s: film behind the face"
+        assert sim.particles_inside_solids() == 0
+        assert sim.solver.check(sc.density_band, sc.domain) == []
+
+
 def test_probes_out_of_the_water_read_dry_not_suction():
     """A probe above the free surface reads p = 0 (dry), not the MLS extrapolation of the
     hydrostatic field (-rho0 g d, suction); probes on the wetted bed, in a wetted corner and on
