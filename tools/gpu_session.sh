@@ -20,7 +20,9 @@ mkdir -p "$OUT"
 L="$OUT/session.log"
 export PYTHONUNBUFFERED=1
 left() { echo $(( DEADLINE - $(date +%s) )); }
-sync_out() { [ "$RESULTS" = "$OUT" ] || { mkdir -p "$RESULTS"; cp -u "$OUT"/*.json "$OUT"/*.log "$OUT"/*.tgz "$OUT"/*.npz "$OUT"/*.tgz_part* "$RESULTS"/ 2>/dev/null; }; }
+split_big() { for f in "$OUT"/*.tgz; do [ -e "$f" ] && [ "$(stat -c %s "$f")" -gt 15000000 ] && \
+  split -b 15000000 "$f" "${f}_part" && rm "$f"; done; }
+sync_out() { split_big; [ "$RESULTS" = "$OUT" ] || { mkdir -p "$RESULTS"; cp -u "$OUT"/*.json "$OUT"/*.log "$OUT"/*.tgz "$OUT"/*.npz "$OUT"/*.tgz_part* "$RESULTS"/ 2>/dev/null; }; }
 step() {  # step NAME MAX_SECONDS DONE_FILE command...
   local name=$1 max=$2 done=$3; shift 3
   [ -e "$done" ] && { echo "== $name: done before" >> "$L"; return; }
@@ -50,8 +52,7 @@ want compare && step compare 400 "$OUT/compare_ghosts_h100.json" python3 tools/c
   --out "$OUT/compare_ghosts_h100.json"
 want deck && step deck ${DECK_LIMIT:-590} "$OUT/deck.tgz" sh -c "python3 tools/paper_cases.py run --case deck --device cuda --out /tmp/deck \
   --segment 0.3 --wall-limit \$(( ${DECK_LIMIT:-590} < $DEADLINE - \$(date +%s) ? ${DECK_LIMIT:-590} - 40 : $DEADLINE - \$(date +%s) - 40 )) --silent; rc=\$?; \
-  tar czf $OUT/deck_partial.tgz --exclude=checkpoints -C /tmp deck; [ \$rc = 0 ] && mv $OUT/deck_partial.tgz $OUT/deck.tgz; \
-  for f in $OUT/deck*.tgz; do [ \$(stat -c %s \$f) -gt 15000000 ] && split -b 15000000 \$f \${f}_part && rm \$f; done; exit \$rc"
+  tar czf $OUT/deck_partial.tgz --exclude=checkpoints -C /tmp deck; [ \$rc = 0 ] && mv $OUT/deck_partial.tgz $OUT/deck.tgz; exit \$rc"
 want diag && step diag 200 "$OUT/diag_breakwater.npz" python3 tools/diag_failure.py scenes/perforated_breakwater.py \
   --t-start 5.80 --t-end 6.30 --box 3.30,3.62,0.25,0.60 --every 0.0002 --frames 80 --device cuda --out "$OUT/diag_breakwater.npz"
 want still && step still 120 "$OUT/results_full_still.json" python3 tools/validate.py run --size full --device cuda --only still --out "$OUT"
