@@ -364,7 +364,7 @@ def run_walls(device, n_target, args) -> dict:
     solid_name = lambda b: "container" if b.body == 0 else scene.bodies[b.body - 1].name  # noqa: E731
     row.update({
         "ghost_node_slots_used": int(used.sum()), "ghost_node_slots_launched": int(sol.active_slots.shape[0]),
-        "ghost_lanes_per_slot": int(sol.GHOST_LANES) if wp.get_device(dev).is_cuda else 1,
+        "ghost_lanes_per_slot": int(sol.ghost_lanes),
         "ghosts_by_solid": {solid_name(b): int(len(b.ref)) for b in sol.blocks},
         "body_ghost_modes": {solid_name(b): b.mode for b in sol.blocks if b.body > 0},
         "dx": scene.dx, "c0": sim.numerics.c0,

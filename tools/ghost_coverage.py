@@ -22,8 +22,8 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import wsph  # noqa: E402
 from wsph.cli import _parse_sets  # noqa: E402
-from wsph.kernels.cells import CellGrid, GhostCells, ghost_row_span, row_span  # noqa: E402
-from wsph.kernels.ghosts import Ghosts, Solids, ghost_slot_for  # noqa: E402
+from wsph.kernels.cells import CellGrid, GhostCells, ghost_row_span  # noqa: E402
+from wsph.kernels.ghosts import ANY_SECTOR, Ghosts, Solids, ghost_slot_for, shepard_weight  # noqa: E402
 from wsph.kernels.params import FluidParams  # noqa: E402
 from wsph.kernels.smoothing import kernel_w  # noqa: E402
 
@@ -34,14 +34,7 @@ def coverage(cells: CellGrid, ghost_cells: GhostCells, x: wp.array(dtype=wp.vec2
              fluid_part: wp.array(dtype=float), ghost_part: wp.array(dtype=float)):
     i = wp.tid()
     xi = x[i]
-    cf = float(0.0)
-    for row in range(cells.n_rows):
-        span = row_span(cells, xi, row, prm.r_search)
-        for j in range(span[0], span[1]):
-            d = x[j] - xi
-            r2 = wp.dot(d, d)
-            if r2 < prm.r_cut2:
-                cf += kernel_w(r2, prm) * mass[j] / rho[j]
+    cf = shepard_weight(xi, cells, x, rho, mass, -1, ANY_SECTOR, solids, prm)[0]  # j = i included
     cg = float(0.0)
     for group in range(ghost_cells.n_groups):
         for row in range(ghost_cells.n_rows):

@@ -94,6 +94,18 @@ class Numerics:
         return 3.0 * self.h
 
     @property
+    def r_cut2_pairs(self) -> float:
+        """R^2 (1 - 1e-4): the pair cut the kernels apply [m^2]. Pairs at exactly R (lattice
+        neighbours 4 dx away) are excluded consistently: float32 rounding would otherwise admit
+        +R and -R differently (grad W is not 0 at R)."""
+        return self.r_cut**2 * (1.0 - 1e-4)
+
+    @property
+    def w_shift(self) -> float:
+        """e^-9: the shift that makes W(R) = 0 [-]."""
+        return _W_SHIFT
+
+    @property
     def w_norm(self) -> float:
         """1 / (pi h^2 (1 - 10 e^-9)): the cut, shifted Gaussian integrates to 1 [1/m^2]."""
         return 1.0 / (math.pi * self.h**2 * (1.0 - 10.0 * _W_SHIFT))
@@ -119,14 +131,12 @@ class Numerics:
         prm = FluidParams()
         h = self.h
         prm.h = h
-        prm.r_cut = 3.0 * h
-        # Pairs at exactly R (lattice neighbours 4 dx away) are excluded consistently: float32
-        # rounding would otherwise admit +R and -R differently (grad W is not 0 at R).
-        prm.r_cut2 = (3.0 * h) ** 2 * (1.0 - 1e-4)
-        prm.r_search = 3.0 * h + self.skin_over_dx * self.dx
+        prm.r_cut = self.r_cut
+        prm.r_cut2 = self.r_cut2_pairs
+        prm.r_search = self.r_cut + self.skin_over_dx * self.dx
         prm.inv_h2 = 1.0 / h**2
         prm.w_norm = self.w_norm
-        prm.w_shift = _W_SHIFT
+        prm.w_shift = self.w_shift
         prm.rho0 = self.rho0
         prm.c0 = self.c0
         prm.gravity = (0.0, -self.gravity)

@@ -247,9 +247,8 @@ def full_node_weights(container, bodies, node, sector, sector_body, numerics, or
     node (S, 2), sector (S,), sector_body (S,); empty slots (sector -2) get 0. Vectorised over
     ``chunk`` slots at a time."""
     dx, h = numerics.dx, numerics.h
-    r2max = (3.0 * h) ** 2 * (1.0 - 1e-4)
-    w_norm, shift = numerics.w_norm, math.exp(-9.0)
-    m = int(math.ceil(3.0 * h / dx)) + 1
+    r2max, w_norm, shift = numerics.r_cut2_pairs, numerics.w_norm, numerics.w_shift
+    m = int(math.ceil(numerics.r_cut / dx)) + 1
     off = np.stack(np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1), indexing="ij"), -1).reshape(-1, 2)
     org = np.asarray(origin, dtype=np.float64)
     node = np.asarray(node, dtype=np.float64).reshape(-1, 2)
@@ -296,6 +295,7 @@ class SolidSet:
 
     def __init__(self, container, bodies, blocks, numerics, device, t_end, r_search):
         self.device = device
+        self.ghost_lanes = self.GHOST_LANES if wp.get_device(device).is_cuda else 1
         self.container, self.bodies, self.blocks = container, list(bodies), blocks
         self.numerics = numerics
         nb = len(self.bodies) + 1
@@ -431,7 +431,7 @@ class SolidSet:
         if not self.n_ghosts:
             return
         self.kinematics(time, dt, c_stage)
-        lanes = self.GHOST_LANES if wp.get_device(self.device).is_cuda else 1
+        lanes = self.ghost_lanes
         wp.launch_tiled(kg.update_ghosts, dim=[self.active_slots.shape[0]], block_dim=lanes, device=self.device,
                         inputs=[self.active_slots, lanes, cells, state.x, state.u, state.rho, state.mass,
                                 self.ghosts, self.solids, prm, self.MIN_NEIGHBOURS, self.MIN_DET_RATIO])
@@ -439,7 +439,7 @@ class SolidSet:
     def mode_counts(self) -> dict:
         """Node slots by interpolation mode (MLS, Shepard fallback, dry, hidden)."""
         mode = self.ghosts.mode.numpy().reshape(-1, K)
-        used = self.host_sector != -2
+        used = self.host_sector != kg.EMPTY_SLOT
         m = mode[used]
         return {"mls": int(np.sum(m == 0)), "shepard": int(np.sum(m == 1)), "dry": int(np.sum(m == 2)),
                 "hidden": int(np.sum(m == 3))}
@@ -481,4 +481,5 @@ def empty_solids(device):
     s.solids, s.ghosts = sol, g
     s.host_sector = np.zeros((0, K))
     s.active_slots = _empty(wp.int32, device)
+    s.ghost_lanes = 1
     return s
