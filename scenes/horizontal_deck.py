@@ -31,13 +31,13 @@ SNAPSHOTS = (3.15, 3.27, 3.39, 3.45, 3.53)
 
 def build(dx=None, depth=0.65, L=9.0, stroke_half=0.25, T=2.0, ramp_periods=0.5, deck_length=0.61,
           deck_thickness=0.0115, deck_top_above_swl=0.0525, deck_x=2.0, ghosts="auto", t_end=3.6,
-          output_every=0.05, probe_every=0.005, diffusion="hybrid"):
+          output_every=0.05, probe_every=0.005, diffusion="hybrid", density_band=0.05):
     """dx [m] (default deck_thickness / 4), depth [m], L [m] flume length, stroke_half [m] = S0/2,
     T [s], deck_* [m] the deck's size and place, ghosts for the deck."""
     dx = dx if dx is not None else deck_thickness / 4
     motion = PistonSine(stroke=2 * stroke_half, period=T, ramp=ramp_periods * T)
     scene = wsph.Scene(name="horizontal_deck", dx=dx, t_end=t_end, still_water=depth,
-                       expected_speed=2 * 3.1416 / T * stroke_half * 2)
+                       expected_speed=2 * 3.1416 / T * stroke_half * 2, density_band=density_band)
     back = stroke_half + 8 * dx
     L = scene.snap(L)
     top = scene.snap(depth + 0.6)

@@ -180,10 +180,13 @@ def test_blow_up_density_band_exit_3(tmp_path):
     assert m, lines[0]
     t_fail, n_bad, listing = float(m.group(1)), int(m.group(2)), m.group(3)
     assert 0.0 < t_fail < 0.2 and n_bad > 0
-    found = re.findall(r"id (\d+) density outside band at \(([-0-9.e]+), ([-0-9.e]+)\)", listing)
+    found = re.findall(r"id (\d+) density outside band at \(([-0-9.e]+), ([-0-9.e]+)\) "
+                       r"\(rho/rho0 - 1 = ([-+0-9.]+), \|u\| = ([0-9.e+-]+) m/s\)", listing)
     assert found, listing
-    # the reported particles sit where the blocks meet, near x = 0
-    assert all(abs(float(x)) < 0.2 for _, x, _ in found)
+    # the reported particles sit where the blocks meet, near x = 0, their density is outside the
+    # 5 % band and they move at most the 2 m/s of the collision (plus the acoustic kick, U rho0/c0)
+    assert all(abs(float(x)) < 0.2 for _, x, _, _, _ in found)
+    assert all(abs(float(dev)) > 0.05 and float(speed) < 4.0 for _, _, _, dev, speed in found), listing
     _check_kept_checkpoint(out, lines[0], t_fail)
     # the outputs up to the failure are complete and readable
     recs = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]

@@ -26,7 +26,26 @@ DROP = str(ROOT / "tests" / "scenes" / "drop.py")
 SETS = ["--set", "n=10", "--set", "t_end=0.2", "--set", "output_every=0.05", "--set", "figures=3"]
 OUTPUT_TIMES = [0.0, 0.05, 0.1, 0.15, 0.2]
 LOG_KEYS = {"t", "dt", "steps", "mass", "kinetic_energy", "potential_energy", "beta_bands",
-            "renorm_fallbacks", "mls_fallbacks", "particles_lost"}
+            "renorm_fallbacks", "mls_fallbacks", "particles_lost", "density_deviation_max",
+            "density_deviation_at", "speed_max"}
+
+
+def test_log_gives_the_largest_density_deviation(tmp_path):
+    """At t = 0 in a hydrostatic tank the densest particle is in the bed row: rho/rho0 - 1 =
+    exp(g (H - dx/2) / c0^2) - 1 (the initial state, DESIGN §1), and nothing moves."""
+    from wsph.simulation import Simulation
+
+    H, dx = 0.3, 0.05
+    sc = wsph.load_scene(str(ROOT / "scenes" / "still_tank.py"), H=H, dx=dx, t_end=0.02, output_every=0.01)
+    sim = Simulation(sc, device="cpu", out=str(tmp_path / "still"))
+    sim.run(progress=False)
+    recs = [json.loads(line) for line in (tmp_path / "still" / "log.jsonl").read_text().splitlines()]
+    c0 = sim.numerics.c0
+    expected = np.expm1(9.81 * (H - dx / 2) / c0**2)
+    assert recs[0]["density_deviation_max"] == pytest.approx(expected, rel=1e-4)  # float32 rho ~ 1e-7 rel
+    assert recs[0]["density_deviation_at"][1] == pytest.approx(dx / 2, abs=1e-6)
+    assert recs[0]["speed_max"] == 0.0
+    assert all(abs(r["density_deviation_max"]) < sc.density_band for r in recs)
 
 
 @pytest.fixture(scope="module")

@@ -288,8 +288,9 @@ class FluidSolver:
     def check(self, band: float, domain, max_report: int = 8) -> list:
         """Particles that are NaN, outside |rho/rho0-1| <= band or outside domain (xmin, xmax, zmin, zmax).
 
-        Returns [(id, reason, (x, z)), ...] for at most ``max_report`` of them, and
-        the total count as the attribute ``self.last_bad_count``.
+        Returns [(id, reason, (x, z), detail), ...] for at most ``max_report`` of them, detail
+        giving rho/rho0 - 1 and |u| (what tells an impact transient from a blow-up), and the
+        total count as the attribute ``self.last_bad_count``.
         """
         s = self.state
         n_bad = wp.zeros(1, dtype=wp.int32, device=self.device)
@@ -306,8 +307,13 @@ class FluidSolver:
         reasons = {1: "not finite", 2: "density outside band", 3: "outside the domain"}
         k = min(count, max_report)
         idx, kind = idx.numpy()[:k], kind.numpy()[:k]
-        x, ids = s.x.numpy(), s.ids.numpy()
-        return [(int(ids[i]), reasons[int(c)], (float(x[i, 0]), float(x[i, 1]))) for i, c in zip(idx, kind)]
+        x, u, rho, ids = s.x.numpy(), s.u.numpy(), s.rho.numpy(), s.ids.numpy()
+
+        def detail(i):
+            return f"rho/rho0 - 1 = {rho[i] / self.numerics.rho0 - 1.0:+.4f}, |u| = {np.hypot(*u[i]):.3g} m/s"
+
+        return [(int(ids[i]), reasons[int(c)], (float(x[i, 0]), float(x[i, 1])), detail(i))
+                for i, c in zip(idx, kind)]
 
     def rates(self) -> dict:
         """Evaluate the stage-1 rates at the current state without stepping (for tests).
@@ -325,7 +331,8 @@ class FluidSolver:
         }
 
     def diagnostics(self) -> dict:
-        """Output-time quantities: total mass, kinetic and potential energy, beta bands, fallbacks."""
+        """Output-time quantities: total mass, kinetic and potential energy, beta bands, fallbacks,
+        the largest rho/rho0 - 1 (signed) with its place and the largest speed."""
         d = self.fluid()
         m = d["mass"].astype(np.float64)
         counts = wp.zeros(3, dtype=wp.int32, device=self.device)
@@ -344,7 +351,12 @@ class FluidSolver:
             unserved = int(n_un.numpy()[0])
             nodes = sol.mode_counts()
         total = max(int(c.sum()), 1)
+        dev = d["rho"].astype(np.float64) / self.numerics.rho0 - 1.0
+        k = int(np.argmax(np.abs(dev)))
         return {
+            "density_deviation_max": float(dev[k]),
+            "density_deviation_at": (float(d["x"][k]), float(d["z"][k])),
+            "speed_max": float(np.sqrt(d["u"].astype(np.float64) ** 2 + d["w"].astype(np.float64) ** 2).max()),
             "mass": float(m.sum()),
             "kinetic_energy": float(0.5 * np.sum(m * (d["u"].astype(np.float64) ** 2 + d["w"].astype(np.float64) ** 2))),
             "potential_energy": float(np.sum(m * self.numerics.gravity * d["z"].astype(np.float64))),

@@ -194,6 +194,8 @@ class Simulation:
             "beta_bands": diag["beta_bands"], "renorm_fallbacks": diag["renorm_fallbacks"],
             "mls_fallbacks": diag["mls_fallbacks"], "node_modes": diag["node_modes"],
             "unserved_ghost_pairs": diag["unserved_ghost_pairs"], "particles_lost": sol.last_bad_count,
+            "density_deviation_max": diag["density_deviation_max"],
+            "density_deviation_at": diag["density_deviation_at"], "speed_max": diag["speed_max"],
             "wall_s": wallclock.time() - wall_start,
         }
         if self.measure is not None:
@@ -254,7 +256,7 @@ class Simulation:
         """The scene's own initial state must pass the run-time checks: bad input, not a failed run."""
         bad = self.solver.check(self.scene.density_band, self.scene.domain)
         if bad:
-            listing = "; ".join(f"id {i} {why} at ({p[0]:.4g}, {p[1]:.4g})" for i, why, p in bad[:3])
+            listing = "; ".join(f"id {i} {why} at ({p[0]:.4g}, {p[1]:.4g}) ({more})" for i, why, p, more in bad[:3])
             raise InputError(f"initial state of scene '{self.scene.name}': {self.solver.last_bad_count} particle(s) "
                              f"invalid before any step (density band {self.scene.density_band:g}, c0 = "
                              f"{self.numerics.c0:g} m/s): {listing}")
@@ -264,7 +266,7 @@ class Simulation:
         if bad:
             t = self.solver.t
             n = self.solver.last_bad_count
-            listing = "; ".join(f"id {i} {why} at ({p[0]:.4g}, {p[1]:.4g})" for i, why, p in bad)
+            listing = "; ".join(f"id {i} {why} at ({p[0]:.4g}, {p[1]:.4g}) ({more})" for i, why, p, more in bad)
             kept = self.last_checkpoint or (self.folder.checkpoints()[-1] if self.folder and self.folder.checkpoints() else None)
             if self._usd is not None:
                 self._usd.save()  # the outputs up to the failure stay viewable
