@@ -2,7 +2,7 @@
 
     python tools/film_wall.py [--un 0.3] [--ghosts auto|classical] [--thickness 4] [--diffusion hybrid]
 
-The micro-case of the breakwater failure (docs/open/breakwater-failure.md): dx = 4.5 mm (the
+The micro-case of the breakwater failure (docs/open/paper-case-failures.md): dx = 4.5 mm (the
 breakwater's s/4), a wall [0.5, 0.5 + thickness dx] x [0.1, 0.4] m in an empty 1 m tank, a film
 two particles thick and 0.08 m high against its right face, moving at (-un, -1.5) m/s (towards
 the face and down), c0 = 31.3 m/s. Every 5 ms: the count of particles inside solids, how far the

@@ -2,7 +2,7 @@
 # GPU figures of the open issues, in priority order, within one device call (<= 600 s); every
 # step writes under $OUT as it finishes, so a call cut short keeps what it did. Run again to
 # continue the deck (resumable) and to reach the later steps.
-#   [RESULTS=dir] [STEPS="bench breakwater ..."] OUT=runs/gpu bash tools/gpu_session.sh [deadline_seconds, default 585]
+#   [RESULTS=dir] [STEPS="bench breakwater ..."] [PAPER_SETS="--set density_band=0.15"] OUT=runs/gpu bash tools/gpu_session.sh [deadline_seconds, default 585]
 # On the device machine: `RESULTS=$OUT OUT=/tmp/gpu bash tools/gpu_session.sh 500` (RESULTS first:
 # in `OUT=/tmp/gpu RESULTS=$OUT` bash expands $OUT after the first assignment, to /tmp/gpu).
 # OUT is the working folder (keep it across calls on a warm machine, e.g. /tmp/gpu); the small
@@ -45,13 +45,13 @@ want bench && step bench 150 "$OUT/bench_walls.json" python3 tools/bench.py --ca
 want bench && [ -z "${WSPH_GHOST_LANES:-}" ] && step bench_lanes1 60 "$OUT/bench_walls_lanes1.json" env WSPH_GHOST_LANES=1 \
   python3 tools/bench.py --case walls --devices cuda --profile --sizes 8e4 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_lanes1.json"
 want breakwater && step breakwater 200 "$OUT/breakwater/summary_done" sh -c "python3 tools/paper_cases.py run --case breakwater \
-  --device cuda --out $OUT/breakwater --t-end 10 --segment 1.0 --silent && touch $OUT/breakwater/summary_done"
+  --device cuda --out $OUT/breakwater --t-end 10 --segment 1.0 ${PAPER_SETS:-} --silent && touch $OUT/breakwater/summary_done"
 want breakwater && { [ -e "$OUT/breakwater.tgz" ] || { [ -e "$OUT/breakwater/summary_done" ] && \
   tar czf "$OUT/breakwater.tgz" --exclude=checkpoints -C "$OUT" breakwater; sync_out; }; }
 want compare && step compare 400 "$OUT/compare_ghosts_h100.json" python3 tools/compare_ghosts.py --device cuda --t-end 2.0 \
   --out "$OUT/compare_ghosts_h100.json"
 want deck && step deck ${DECK_LIMIT:-590} "$OUT/deck.tgz" sh -c "python3 tools/paper_cases.py run --case deck --device cuda --out /tmp/deck \
-  --segment 0.3 --wall-limit \$(( ${DECK_LIMIT:-590} < $DEADLINE - \$(date +%s) ? ${DECK_LIMIT:-590} - 40 : $DEADLINE - \$(date +%s) - 40 )) --silent; rc=\$?; \
+  --segment 0.3 ${PAPER_SETS:-} --wall-limit \$(( ${DECK_LIMIT:-590} < $DEADLINE - \$(date +%s) ? ${DECK_LIMIT:-590} - 40 : $DEADLINE - \$(date +%s) - 40 )) --silent; rc=\$?; \
   tar czf $OUT/deck_partial.tgz --exclude=checkpoints -C /tmp deck; [ \$rc = 0 ] && mv $OUT/deck_partial.tgz $OUT/deck.tgz; exit \$rc"
 want diag && step diag 200 "$OUT/diag_breakwater.npz" python3 tools/diag_failure.py scenes/perforated_breakwater.py \
   --t-start 5.80 --t-end 6.30 --box 3.30,3.62,0.25,0.60 --every 0.0002 --frames 80 --device cuda --out "$OUT/diag_breakwater.npz"

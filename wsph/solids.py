@@ -9,7 +9,7 @@ Set-up (numpy) follows DESIGN §2:
   gives one node per sector whose fluid reaches the ghost within R (the mirror
   image across that face, paper eq. 10); ``"classical"`` one node across the
   nearest face (through the corner on a bisector); ``"auto"`` is multi for
-  bodies thinner than 2R and classical otherwise;
+  static bodies and for moving bodies thinner than 2R, classical otherwise;
 * a node inside a static solid is invalid. Where it falls inside a body that
   touches the container (a wall on the bed) or outside the container (a piston
   reaching below the bed), the ghost gets the image through the junction corner
@@ -132,7 +132,13 @@ class Layout:
                 f"body '{b.name}' is {s:.6g} m thick, thinner than two kernel radii 2R = {2 * self.R:.6g} m at "
                 f"dx = {self.dx:.6g} m: classical ghosts need dx <= {s / 8:.6g} m (s/8); use ghosts='multi' or 'auto'")
         if b.ghosts == "auto":
-            return "multi" if thin else "classical"
+            # static bodies: multi-node whatever their thickness (DESIGN §2: single-node behaviour
+            # away from the corners follows from the geometry). At a convex corner a single node
+            # across the nearest face leaves the ghosts of a dry face without support for the
+            # water on the other face, which then flows into the body (tools/corner_jet.py: 3.6 dx
+            # deep with classical ghosts, 0.75 dx with multi-node, 10 dx thick). Moving bodies
+            # (the piston) keep the classical rule when thick.
+            return "multi" if thin or b.motion is None else "classical"
         return b.ghosts
 
     # -- junction images ----------------------------------------------------------------
