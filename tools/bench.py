@@ -360,7 +360,9 @@ def run_walls(device, n_target, args) -> dict:
     umax = float(np.max(np.linalg.norm(solver.state.u.numpy(), axis=1)))
     solver.check(scene.density_band, scene.domain)
     row = result_row("walls", dev, n, sol.n_ghosts, steps, done, warm_steps, wall, mem)
-    used = sol.host_sector != -2
+    from wsph.kernels.ghosts import EMPTY_SLOT
+
+    used = sol.host_sector != EMPTY_SLOT
     solid_name = lambda b: "container" if b.body == 0 else scene.bodies[b.body - 1].name  # noqa: E731
     row.update({
         "ghost_node_slots_used": int(used.sum()), "ghost_node_slots_launched": int(sol.active_slots.shape[0]),

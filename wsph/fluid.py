@@ -353,12 +353,13 @@ class FluidSolver:
         total = max(int(c.sum()), 1)
         dev = d["rho"].astype(np.float64) / self.numerics.rho0 - 1.0
         k = int(np.argmax(np.abs(dev)))
+        speed2 = d["u"].astype(np.float64) ** 2 + d["w"].astype(np.float64) ** 2
         return {
             "density_deviation_max": float(dev[k]),
             "density_deviation_at": (float(d["x"][k]), float(d["z"][k])),
-            "speed_max": float(np.sqrt(d["u"].astype(np.float64) ** 2 + d["w"].astype(np.float64) ** 2).max()),
+            "speed_max": float(np.sqrt(speed2.max())),
             "mass": float(m.sum()),
-            "kinetic_energy": float(0.5 * np.sum(m * (d["u"].astype(np.float64) ** 2 + d["w"].astype(np.float64) ** 2))),
+            "kinetic_energy": float(0.5 * np.sum(m * speed2)),
             "potential_energy": float(np.sum(m * self.numerics.gravity * d["z"].astype(np.float64))),
             "momentum": (float(np.sum(m * d["u"])), float(np.sum(m * d["w"]))),
             "beta_bands": {"delta": c[0] / total, "hybrid": c[1] / total, "mc": c[2] / total},

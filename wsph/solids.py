@@ -135,7 +135,7 @@ class Layout:
             # static bodies: multi-node whatever their thickness (DESIGN §2: single-node behaviour
             # away from the corners follows from the geometry). At a convex corner a single node
             # across the nearest face leaves the ghosts of a dry face without support for the
-            # water on the other face, which then flows into the body (tools/corner_jet.py: 3.6 dx
+            # water on the other face, which then flows into the body (tools/corner_jet.py: 3.55 dx
             # deep with classical ghosts, 0.75 dx with multi-node, 10 dx thick). Moving bodies
             # (the piston) keep the classical rule when thick.
             return "multi" if thin or b.motion is None else "classical"
@@ -447,8 +447,8 @@ class SolidSet:
         mode = self.ghosts.mode.numpy().reshape(-1, K)
         used = self.host_sector != kg.EMPTY_SLOT
         m = mode[used]
-        return {"mls": int(np.sum(m == 0)), "shepard": int(np.sum(m == 1)), "dry": int(np.sum(m == 2)),
-                "hidden": int(np.sum(m == 3))}
+        return {"mls": int(np.sum(m == kg.MODE_MLS)), "shepard": int(np.sum(m == kg.MODE_SHEPARD)),
+                "dry": int(np.sum(m == kg.MODE_DRY)), "hidden": int(np.sum(m == kg.MODE_HIDDEN))}
 
 
 def build_solids(container, bodies, numerics, device, t_end, origin=(0.0, 0.0), r_search=None):
