@@ -9,6 +9,14 @@ each ghost seen through the node slot of i's sector (``ghosts.ghost_slot_for``).
 written once (``add_pair``) and used for both. Variants (diffusion form, frozen
 diffusion, ghosts or not) are the same source specialised with ``wp.static`` by
 the cached factories below, never copied kernels.
+
+The rates pass can split each particle's neighbour loop over ``lanes`` threads
+(thread t: particle t // lanes, lane t % lanes; candidate k of the concatenated
+spans goes to lane k mod lanes, ``lane_first``). With lanes > 1 every thread
+writes its partial sums, and ``rates_lane_sum`` adds them in lane order and
+finishes, so the result does not depend on thread scheduling. One thread per
+particle leaves a GPU mostly waiting on memory below a few hundred thousand
+particles; on the CPU lanes = 1.
 """
 import functools
 
@@ -176,6 +184,75 @@ class RateSums:
     xsph: wp.vec2
 
 
+@wp.func
+def lane_first(start: int, seen: int, lane: int, lanes: int) -> int:
+    """First index j >= start of a span that belongs to ``lane``, ``seen`` candidates having come
+    before the span: candidate k (over all spans in order) is lane k mod lanes's, so j - start
+    = (lane - seen) mod lanes."""
+    return start + ((lane - seen) % lanes + lanes) % lanes
+
+
+@functools.cache
+def finish_rates(diffusion: str, frozen: bool):
+    """The rates of particle i from its summed pairs (paper eq. 1):
+    drho/dt = -rho_i sum u_ji . grad W V_j + D_i, D_i = delta h c0 sum psi_ji . grad W V_j (eq. 2,
+    stored at the first RK4 stage, read back at stages 2-4), du/dt = (F_p + F_visc) / rho_i + g,
+    dx/dt = u_i + eps_X sum (u_ji W V_j)."""
+    compute_diffusion = (not frozen) and diffusion != "none"
+
+    @wp.func
+    def finish(i: int, acc: RateSums, u_i: wp.vec2, rho_i: float, prm: FluidParams,
+               diffusion_rate: wp.array(dtype=float), drho_dt: wp.array(dtype=float),
+               du_dt: wp.array(dtype=wp.vec2), dx_dt: wp.array(dtype=wp.vec2)):
+        d_i = float(0.0)
+        if wp.static(compute_diffusion):
+            d_i = prm.delta * prm.h * prm.c0 * acc.diff
+            diffusion_rate[i] = d_i
+        elif wp.static(frozen and diffusion != "none"):
+            d_i = diffusion_rate[i]
+        drho_dt[i] = -rho_i * acc.div + d_i
+        du_dt[i] = (acc.force + acc.visc) / rho_i + prm.gravity
+        dx_dt[i] = u_i + prm.eps_x * acc.xsph
+
+    return finish
+
+
+@functools.cache
+def rates_lane_sum(diffusion: str, frozen: bool):
+    """The lanes' partial sums of each particle added in lane order, then ``finish_rates``."""
+    finish = finish_rates(diffusion, frozen)
+
+    @wp.kernel(module="unique", enable_backward=False)
+    def sum_lanes(
+        lanes: int,
+        partial: wp.array(dtype=RateSums),
+        u: wp.array(dtype=wp.vec2),
+        rho: wp.array(dtype=float),
+        prm: FluidParams,
+        diffusion_rate: wp.array(dtype=float),
+        drho_dt: wp.array(dtype=float),
+        du_dt: wp.array(dtype=wp.vec2),
+        dx_dt: wp.array(dtype=wp.vec2),
+    ):
+        i = wp.tid()
+        acc = RateSums()
+        acc.force = wp.vec2(0.0)
+        acc.visc = wp.vec2(0.0)
+        acc.div = 0.0
+        acc.diff = 0.0
+        acc.xsph = wp.vec2(0.0)
+        for lane in range(lanes):
+            p = partial[i * lanes + lane]
+            acc.force = acc.force + p.force
+            acc.visc = acc.visc + p.visc
+            acc.div = acc.div + p.div
+            acc.diff = acc.diff + p.diff
+            acc.xsph = acc.xsph + p.xsph
+        finish(i, acc, u[i], rho[i], prm, diffusion_rate, drho_dt, du_dt, dx_dt)
+
+    return sum_lanes
+
+
 @functools.cache
 def rates_pass(diffusion: str, frozen: bool, with_ghosts: bool = False):
     """The rates of paper eq. 1 for every fluid particle, in one neighbour loop.
@@ -188,10 +265,15 @@ def rates_pass(diffusion: str, frozen: bool, with_ghosts: bool = False):
 
     Outputs drho_dt [kg/m^3/s], du_dt [m/s^2], dx_dt [m/s] (velocity plus the
     XSPH correction) and, unless frozen, diffusion_rate D_i [kg/m^3/s].
+
+    Launched on n * lanes threads. lanes = 1: each thread finishes its particle
+    (``finish_rates``). lanes > 1: each thread writes its share of the sums to
+    partial[t] (t = i lanes + lane) and ``rates_lane_sum`` finishes.
     """
     if diffusion not in DIFFUSION_FORMS:
         raise ValueError(f"diffusion must be one of {DIFFUSION_FORMS}, got {diffusion!r}")
     compute_diffusion = (not frozen) and diffusion != "none"
+    finish = finish_rates(diffusion, frozen)
 
     @wp.func
     def add_pair(acc: RateSums, z_i: float, u_i: wp.vec2, rho_i: float, p_i: float, g_i: wp.vec2,
@@ -242,12 +324,16 @@ def rates_pass(diffusion: str, frozen: bool, with_ghosts: bool = False):
         ghosts: Ghosts,
         solids: Solids,
         prm: FluidParams,
+        lanes: int,
+        partial: wp.array(dtype=RateSums),
         diffusion_rate: wp.array(dtype=float),
         drho_dt: wp.array(dtype=float),
         du_dt: wp.array(dtype=wp.vec2),
         dx_dt: wp.array(dtype=wp.vec2),
     ):
-        i = wp.tid()
+        t = wp.tid()
+        i = t // lanes
+        lane = t - i * lanes
         xi = x[i]
         ui = u[i]
         rho_i = rho[i]
@@ -259,19 +345,21 @@ def rates_pass(diffusion: str, frozen: bool, with_ghosts: bool = False):
         acc.div = 0.0
         acc.diff = 0.0
         acc.xsph = wp.vec2(0.0)
+        seen = int(0)  # candidates in the spans before this one (all lanes')
         for row in range(cells.n_rows):
             span = row_span(cells, xi, row, prm.r_search)
-            for j in range(span[0], span[1]):
+            for j in range(lane_first(span[0], seen, lane, lanes), span[1], lanes):
                 r_ji = x[j] - xi
                 r2 = wp.dot(r_ji, r_ji)
                 if j != i and r2 < prm.r_cut2:
                     acc = add_pair(acc, xi[1], ui, rho_i, p_i, g_i, fluid_neighbour(j, r_ji, r2, x, u, rho, mass, grad_rho),
                                    prm)
+            seen += span[1] - span[0]
         if wp.static(with_ghosts):
             for group in range(ghost_cells.n_groups):
                 for row in range(ghost_cells.n_rows):
                     span = ghost_row_span(ghost_cells, solids.offset, group, xi, row, prm.r_search)
-                    for g in range(span[0], span[1]):
+                    for g in range(lane_first(span[0], seen, lane, lanes), span[1], lanes):
                         xg = ghosts.x[g]
                         r_ji = xg - xi
                         r2 = wp.dot(r_ji, r_ji)
@@ -280,15 +368,11 @@ def rates_pass(diffusion: str, frozen: bool, with_ghosts: bool = False):
                             if s >= 0:
                                 acc = add_pair(acc, xi[1], ui, rho_i, p_i, g_i,
                                                ghost_neighbour(s, r_ji, r2, xg[1], ghosts), prm)
-        d_i = float(0.0)
-        if wp.static(compute_diffusion):
-            d_i = prm.delta * prm.h * prm.c0 * acc.diff
-            diffusion_rate[i] = d_i
-        elif wp.static(frozen and diffusion != "none"):
-            d_i = diffusion_rate[i]
-        drho_dt[i] = -rho_i * acc.div + d_i
-        du_dt[i] = (acc.force + acc.visc) / rho_i + prm.gravity
-        dx_dt[i] = ui + prm.eps_x * acc.xsph
+                    seen += span[1] - span[0]
+        if lanes == 1:
+            finish(i, acc, ui, rho_i, prm, diffusion_rate, drho_dt, du_dt, dx_dt)
+        else:
+            partial[t] = acc
 
     return fluid_rates
 

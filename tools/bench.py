@@ -367,6 +367,7 @@ def run_walls(device, n_target, args) -> dict:
     row.update({
         "ghost_node_slots_used": int(used.sum()), "ghost_node_slots_launched": int(sol.active_slots.shape[0]),
         "ghost_lanes_per_slot": int(sol.ghost_lanes),
+        "rate_lanes_per_particle": int(solver.rate_lanes),
         "ghosts_by_solid": {solid_name(b): int(len(b.ref)) for b in sol.blocks},
         "body_ghost_modes": {solid_name(b): b.mode for b in sol.blocks if b.body > 0},
         "dx": scene.dx, "c0": sim.numerics.c0,
@@ -412,6 +413,8 @@ class LaunchProfiler:
         self.device = solver.device
         self.first = getattr(solver, "_rates_first", None)
         self.frozen = getattr(solver, "_rates_frozen", None)
+        self.lanes_first = getattr(solver, "_lanes_first", None)
+        self.lanes_frozen = getattr(solver, "_lanes_frozen", None)
         self.records = {}  # (group, kernel name) -> [calls, device s, host s]
         self._depth = 0
 
@@ -421,6 +424,10 @@ class LaunchProfiler:
         if self.first is not None and kernel is self.first:
             return "rates_first", f"{key} (stage 1)"
         if self.frozen is not None and kernel is self.frozen:
+            return "rates_frozen", f"{key} (frozen)"
+        if self.lanes_first is not None and kernel is self.lanes_first:
+            return "rates_first", f"{key} (stage 1)"
+        if self.lanes_frozen is not None and kernel is self.lanes_frozen:
             return "rates_frozen", f"{key} (frozen)"
         group = _KEY_GROUP.get(key, "other")
         return ("rates_first" if group == "rates" else group), key

@@ -16,6 +16,7 @@ the clock back only every ``chunk`` steps.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,8 +105,13 @@ class FluidSolver:
     arrays is not a particle's identity (``ids`` is); ``fluid()`` returns id order.
     """
 
+    #: the rates pass on CUDA splits each particle's neighbour loop over ``rate_lanes`` threads
+    #: (kernels/fluid.py) so that about this many threads run; WSPH_RATE_LANES fixes the count
+    RATE_THREADS = 1.6e6
+    MAX_RATE_LANES = 4
+
     def __init__(self, numerics: Numerics, x, u, rho, mass=None, device=None, use_graph=True, chunk=200,
-                 solids=None, bounds=None):
+                 solids=None, bounds=None, rate_lanes=None):
         if numerics.c0 is None:
             raise InputError("FluidSolver needs numerics with c0 resolved (Numerics.with_sound_speed)")
         self.numerics = numerics
@@ -121,6 +127,7 @@ class FluidSolver:
         self.ctl = numerics.step_control()
         self.use_graph = bool(use_graph) and self.device.is_cuda
         self.chunk = int(chunk)
+        self.rate_lanes = self.choose_rate_lanes(n, self.device, rate_lanes)
         self._allocate(n)
         self.cells = CellList(bounds if bounds is not None else default_bounds(x, self.prm.r_search),
                               self.prm.r_search, n, self.device)
@@ -129,10 +136,30 @@ class FluidSolver:
         self._density_gradient = kfluid.density_gradient_pass(ghosts)
         self._rates_first = kfluid.rates_pass(numerics.diffusion, frozen=False, with_ghosts=ghosts)
         self._rates_frozen = kfluid.rates_pass(numerics.diffusion, frozen=True, with_ghosts=ghosts)
+        self._lanes_first = kfluid.rates_lane_sum(numerics.diffusion, frozen=False)
+        self._lanes_frozen = kfluid.rates_lane_sum(numerics.diffusion, frozen=True)
         self._graph = None
         self.last_bad_count = 0
 
     # -- set-up ---------------------------------------------------------------
+    @classmethod
+    def choose_rate_lanes(cls, n: int, device, lanes=None) -> int:
+        """Threads per particle in the rates pass: ``lanes`` if given, else WSPH_RATE_LANES, else on
+        CUDA the largest power of two <= MAX_RATE_LANES with n lanes <= RATE_THREADS (1 on the CPU,
+        whose backend runs a kernel on one thread)."""
+        if lanes is None and os.environ.get("WSPH_RATE_LANES"):
+            lanes = int(os.environ["WSPH_RATE_LANES"])
+        if lanes is not None:
+            if int(lanes) < 1:
+                raise InputError(f"rate_lanes must be >= 1, got {lanes}")
+            return int(lanes)
+        if not wp.get_device(device).is_cuda:
+            return 1
+        lanes = 1
+        while lanes < cls.MAX_RATE_LANES and 2 * lanes * n <= cls.RATE_THREADS:
+            lanes *= 2
+        return lanes
+
     def _allocate(self, n):
         dev = self.device
         vec = lambda: wp.zeros(n, dtype=wp.vec2, device=dev)  # noqa: E731
@@ -142,6 +169,9 @@ class FluidSolver:
         self.acc_x, self.acc_u, self.acc_rho = vec(), vec(), sca()
         self.grad_rho = vec()
         self.diffusion_rate = sca()
+        # each lane's partial sums of the rates (one unused entry when rate_lanes = 1)
+        self.rate_partials = wp.zeros(n * self.rate_lanes if self.rate_lanes > 1 else 1, dtype=kfluid.RateSums,
+                                      device=dev)
         self.renorm_fallback = wp.zeros(n, dtype=wp.int32, device=dev)
         self.maxima = wp.zeros(2, dtype=float, device=dev)
         self.dt = wp.zeros(1, dtype=float, device=dev)
@@ -167,10 +197,15 @@ class FluidSolver:
                       inputs=[cells, sol.cells, s.x, s.rho, s.mass, sol.ghosts, sol.solids, self.prm],
                       outputs=[self.grad_rho, self.renorm_fallback])
         kernel = self._rates_first if first else self._rates_frozen
-        wp.launch(kernel, dim=self.n, device=self.device,
+        lanes = self.rate_lanes
+        wp.launch(kernel, dim=self.n * lanes, device=self.device,
                   inputs=[cells, sol.cells, s.x, s.u, s.rho, s.mass, self.grad_rho, sol.ghosts, sol.solids,
-                          self.prm, self.diffusion_rate],
+                          self.prm, lanes, self.rate_partials, self.diffusion_rate],
                   outputs=[self.krho, self.ku, self.kx])
+        if lanes > 1:
+            wp.launch(self._lanes_first if first else self._lanes_frozen, dim=self.n, device=self.device,
+                      inputs=[lanes, self.rate_partials, s.u, s.rho, self.prm, self.diffusion_rate],
+                      outputs=[self.krho, self.ku, self.kx])
 
     def _begin(self):
         self.cells.sort(self.state, self.x0, self.u0, self.rho0)  # also y_n into x0, u0, rho0

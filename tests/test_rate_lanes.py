@@ -1,0 +1,77 @@
+"""The rates pass with each particle's neighbour loop split over several threads gives the rates of
+one thread per particle, to float rounding (kernels/fluid.py, ``rates_pass`` and ``rates_lane_sum``).
+
+On CUDA the solver splits the loop below a few hundred thousand particles (``FluidSolver.
+choose_rate_lanes``); the CPU backend runs one thread per particle. The split is run here on
+the CPU with lanes = 3 (candidates dealt unevenly: every span length mod 3 occurs) against
+lanes = 1.
+
+Tolerance. Only the order of the float32 sums changes: lane l adds candidates l, l + 3, ...
+and the three partial sums are added at the end. Each rate then differs by a few ulp of its
+largest terms, and over N RK4 steps these feed back as in tests/test_devices.py (CPU against
+CUDA, whose neighbour order also differs): <= ~N sqrt(50) eps ~ 3e-5 of the field's scale at
+the very worst, so RTOL = 1e-4 of the scale (extent for x, z; max speed for u, w; rho0 for rho).
+A wrong split (a candidate dropped or counted twice, a ghost pair lost, a lane's diffusion
+missing) shifts the rates by one pair's share, ~1/50 of them, far above that.
+"""
+import os
+
+import numpy as np
+import pytest
+import warp as wp
+
+import wsph
+from wsph.fluid import FluidSolver
+from wsph.simulation import Simulation
+
+wp.config.quiet = True
+
+SCENES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scenes")
+RTOL = 1e-4
+N_STEPS = 40
+
+
+def flume():
+    """The piston flume at dx = 0.03 m: walls, the moving piston's ghosts, hybrid diffusion."""
+    return wsph.load_scene(os.path.join(SCENES, "wave_flume.py"), dx=0.03, L=1.5, t_end=1.0,
+                           gauges_in_depths="1,2", ramp_periods=0.0)
+
+
+def run(lanes, monkeypatch):
+    monkeypatch.setenv("WSPH_RATE_LANES", str(lanes))
+    solver = Simulation(flume(), device="cpu", use_graph=False).solver
+    assert solver.rate_lanes == lanes
+    num = solver.numerics
+    solver.advance_to(N_STEPS * num.cfl_acoustic * num.h / num.c0)
+    out = solver.fluid()
+    order = np.argsort(out["id"], kind="stable")
+    out = {k: v[order].astype(np.float64) for k, v in out.items()}
+    out["steps"] = solver.step_count
+    return out, num
+
+
+def test_split_loop_gives_the_one_thread_rates(monkeypatch):
+    one, num = run(1, monkeypatch)
+    split, _ = run(3, monkeypatch)
+    assert one["steps"] == split["steps"] >= N_STEPS // 2
+    speed = float(np.max(np.hypot(one["u"], one["w"])))
+    assert speed > 0.01  # the piston has set the water moving
+    ext = float(max(np.max(np.abs(one["x"])), np.max(np.abs(one["z"]))))
+    scale = {"x": ext, "z": ext, "u": speed, "w": speed, "rho": num.rho0}
+    for k, sc in scale.items():
+        d = float(np.max(np.abs(one[k] - split[k])))
+        assert d <= RTOL * sc, f"{k}: lanes = 3 differs from lanes = 1 by {d:.3e} = {d / sc:.2e} x scale"
+
+
+def test_lane_count():
+    """One thread per particle on the CPU; on CUDA the power of two <= 4 that keeps n lanes within
+    RATE_THREADS; a count given is used as given, and a count below 1 is an input error."""
+    assert FluidSolver.choose_rate_lanes(80_000, "cpu") == 1
+    assert FluidSolver.choose_rate_lanes(80_000, "cpu", lanes=3) == 3
+    with pytest.raises(wsph.InputError):
+        FluidSolver.choose_rate_lanes(80_000, "cpu", lanes=0)
+    if wp.is_cuda_available():
+        cap = FluidSolver.RATE_THREADS
+        assert FluidSolver.choose_rate_lanes(int(cap / 8), "cuda") == 4
+        assert FluidSolver.choose_rate_lanes(int(cap / 2), "cuda") == 2
+        assert FluidSolver.choose_rate_lanes(int(cap), "cuda") == 1
