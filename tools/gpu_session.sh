@@ -8,7 +8,7 @@
 # OUT is the working folder (keep it across calls on a warm machine, e.g. /tmp/gpu); the small
 # results (json, logs, npz, tgz; a tgz over 15 MB in parts NAME.tgz_partaa, ...: cat them) are copied to RESULTS (the device call's $OUT) after every step.
 # Steps (skipped when their result is already in $OUT from an earlier call on this machine):
-#   bench (walls case, all sizes, CUDA, profile) -> breakwater 10 s (paper case, s/4) ->
+#   bench (walls case, all sizes, CUDA, profile; baselines: one ghost lane, one and eight rate lanes) -> breakwater 10 s (paper case, s/4) ->
 #   device tests -> cost comparison (2 s) -> horizontal deck (paper resolution, resumable) ->
 #   validation (still tank, thin wall full size, dam break, flume pairs); STEPS picks a subset
 #   (in this order whatever the order given).
@@ -44,6 +44,10 @@ want bench && step bench 150 "$OUT/bench_walls.json" python3 tools/bench.py --ca
   --target-seconds 1 --out "$OUT/bench_walls.json"
 want bench && [ -z "${WSPH_GHOST_LANES:-}" ] && step bench_lanes1 60 "$OUT/bench_walls_lanes1.json" env WSPH_GHOST_LANES=1 \
   python3 tools/bench.py --case walls --devices cuda --profile --sizes 8e4 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_lanes1.json"
+want bench && step bench_rates1 60 "$OUT/bench_walls_rates1.json" env WSPH_RATE_LANES=1 \
+  python3 tools/bench.py --case walls --devices cuda --profile --sizes 8e4 3.2e5 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_rates1.json"
+want bench && step bench_rates8 60 "$OUT/bench_walls_rates8.json" env WSPH_RATE_LANES=8 \
+  python3 tools/bench.py --case walls --devices cuda --profile --sizes 2e4 8e4 3.2e5 --target-seconds 1 --out "$OUT/bench_walls_rates8.json"
 want breakwater && step breakwater 200 "$OUT/breakwater/summary_done" sh -c "python3 tools/paper_cases.py run --case breakwater \
   --device cuda --out $OUT/breakwater --t-end 10 --segment 1.0 ${PAPER_SETS:-} --silent && touch $OUT/breakwater/summary_done"
 want breakwater && { [ -e "$OUT/breakwater.tgz" ] || { [ -e "$OUT/breakwater/summary_done" ] && \
