@@ -100,6 +100,14 @@ def ghost_neighbour(s: int, r_ji: wp.vec2, r2: float, z: float, ghosts: Ghosts) 
     return nb
 
 
+@wp.func
+def lane_first(start: int, seen: int, lane: int, lanes: int) -> int:
+    """First index j >= start of a span that belongs to ``lane``, ``seen`` candidates having come
+    before the span: candidate k (over all spans in order) is lane k mod lanes's, so j - start
+    = (lane - seen) mod lanes."""
+    return start + ((lane - seen) % lanes + lanes) % lanes
+
+
 @wp.struct
 class RenormSums:
     """Running sums of the renormalisation: m = sum grad W (x) r_ji V, raw = sum (rho_j - rho_i) grad W V."""
@@ -118,12 +126,25 @@ def add_renorm_pair(acc: RenormSums, rho_i: float, r_ji: wp.vec2, r2: float, rho
     return out
 
 
+@wp.func
+def finish_density_gradient(i: int, acc: RenormSums, prm: FluidParams, grad_rho: wp.array(dtype=wp.vec2),
+                            renorm_fallback: wp.array(dtype=wp.int32)):
+    """G_i from the summed pairs (paper eq. 5) and the flag of the L_i = I fallback."""
+    grad_rho[i] = renormalised_gradient(acc.m, acc.raw, prm)
+    if wp.determinant(acc.m) > prm.renorm_min_det:
+        renorm_fallback[i] = 0
+    else:
+        renorm_fallback[i] = 1
+
+
 @functools.cache
 def density_gradient_pass(with_ghosts: bool):
     """G_i = L_i sum (rho_j - rho_i) grad_i W_ij V_j with the guarded L_i (paper eq. 5).
 
     Sums run over fluid and (with_ghosts) ghost neighbours. Outputs grad_rho
-    [kg/m^4] and renorm_fallback (1 where L_i = I was used).
+    [kg/m^4] and renorm_fallback (1 where L_i = I was used). Launched on n * lanes
+    threads as the rates pass: lanes > 1 writes partial[t] and ``density_gradient_lane_sum``
+    finishes.
     """
 
     @wp.kernel(module="unique", enable_backward=False, module_options={"fast_math": FAST_MATH})
@@ -136,27 +157,33 @@ def density_gradient_pass(with_ghosts: bool):
         ghosts: Ghosts,
         solids: Solids,
         prm: FluidParams,
+        lanes: int,
+        partial: wp.array(dtype=RenormSums),
         grad_rho: wp.array(dtype=wp.vec2),
         renorm_fallback: wp.array(dtype=wp.int32),
     ):
-        i = wp.tid()
+        t = wp.tid()
+        i = t // lanes
+        lane = t - i * lanes
         xi = x[i]
         rho_i = rho[i]
         acc = RenormSums()
         acc.m = wp.mat22(0.0)
         acc.raw = wp.vec2(0.0)
+        seen = int(0)  # candidates in the spans before this one (all lanes')
         for row in range(cells.n_rows):
             span = row_span(cells, xi, row, prm.r_search)
-            for j in range(span[0], span[1]):
+            for j in range(lane_first(span[0], seen, lane, lanes), span[1], lanes):
                 r_ji = x[j] - xi
                 r2 = wp.dot(r_ji, r_ji)
                 if j != i and r2 < prm.r_cut2:
                     acc = add_renorm_pair(acc, rho_i, r_ji, r2, rho[j], mass[j] / rho[j], prm)
+            seen += span[1] - span[0]
         if wp.static(with_ghosts):
             for group in range(ghost_cells.n_groups):
                 for row in range(ghost_cells.n_rows):
                     span = ghost_row_span(ghost_cells, solids.offset, group, xi, row, prm.r_search)
-                    for g in range(span[0], span[1]):
+                    for g in range(lane_first(span[0], seen, lane, lanes), span[1], lanes):
                         r_ji = ghosts.x[g] - xi
                         r2 = wp.dot(r_ji, r_ji)
                         if r2 < prm.r_cut2:
@@ -164,13 +191,33 @@ def density_gradient_pass(with_ghosts: bool):
                             if s >= 0:
                                 acc = add_renorm_pair(acc, rho_i, r_ji, r2, ghosts.rho[s],
                                                       ghosts.volume * ghosts.weight[s], prm)
-        grad_rho[i] = renormalised_gradient(acc.m, acc.raw, prm)
-        if wp.determinant(acc.m) > prm.renorm_min_det:
-            renorm_fallback[i] = 0
+                    seen += span[1] - span[0]
+        if lanes == 1:
+            finish_density_gradient(i, acc, prm, grad_rho, renorm_fallback)
         else:
-            renorm_fallback[i] = 1
+            partial[t] = acc
 
     return density_gradient
+
+
+@wp.kernel
+def density_gradient_lane_sum(
+    lanes: int,
+    partial: wp.array(dtype=RenormSums),
+    prm: FluidParams,
+    grad_rho: wp.array(dtype=wp.vec2),
+    renorm_fallback: wp.array(dtype=wp.int32),
+):
+    """The lanes' partial renormalisation sums of each particle added in lane order, then G_i."""
+    i = wp.tid()
+    acc = RenormSums()
+    acc.m = wp.mat22(0.0)
+    acc.raw = wp.vec2(0.0)
+    for lane in range(lanes):
+        p = partial[i * lanes + lane]
+        acc.m = acc.m + p.m
+        acc.raw = acc.raw + p.raw
+    finish_density_gradient(i, acc, prm, grad_rho, renorm_fallback)
 
 
 @wp.struct
@@ -182,14 +229,6 @@ class RateSums:
     div: float
     diff: float
     xsph: wp.vec2
-
-
-@wp.func
-def lane_first(start: int, seen: int, lane: int, lanes: int) -> int:
-    """First index j >= start of a span that belongs to ``lane``, ``seen`` candidates having come
-    before the span: candidate k (over all spans in order) is lane k mod lanes's, so j - start
-    = (lane - seen) mod lanes."""
-    return start + ((lane - seen) % lanes + lanes) % lanes
 
 
 @functools.cache

@@ -1,5 +1,6 @@
-"""The rates pass with each particle's neighbour loop split over several threads gives the rates of
-one thread per particle, to float rounding (kernels/fluid.py, ``rates_pass`` and ``rates_lane_sum``).
+"""The density-gradient and rates passes with each particle's neighbour loop split over several
+threads give the results of one thread per particle, to float rounding (kernels/fluid.py,
+``density_gradient_pass``, ``rates_pass`` and their lane sums).
 
 On CUDA the solver splits the loop below a few hundred thousand particles (``FluidSolver.
 choose_rate_lanes``); the CPU backend runs one thread per particle. The split is run here on
@@ -12,7 +13,8 @@ largest terms, and over N RK4 steps these feed back as in tests/test_devices.py 
 CUDA, whose neighbour order also differs): <= ~N sqrt(50) eps ~ 3e-5 of the field's scale at
 the very worst, so RTOL = 1e-4 of the scale (extent for x, z; max speed for u, w; rho0 for rho).
 A wrong split (a candidate dropped or counted twice, a ghost pair lost, a lane's diffusion
-missing) shifts the rates by one pair's share, ~1/50 of them, far above that.
+missing) shifts the rates by one pair's share, ~1/50 of them, far above that. G_i (eq. 5) is
+compared as well, with the L_i = I fallback flags.
 """
 import os
 
@@ -47,6 +49,9 @@ def run(lanes, monkeypatch):
     order = np.argsort(out["id"], kind="stable")
     out = {k: v[order].astype(np.float64) for k, v in out.items()}
     out["steps"] = solver.step_count
+    order = np.argsort(solver.state.ids.numpy(), kind="stable")
+    out["grad_rho"] = solver.grad_rho.numpy()[order].astype(np.float64)
+    out["fallback"] = solver.renorm_fallback.numpy()[order]
     return out, num
 
 
@@ -61,6 +66,13 @@ def test_split_loop_gives_the_one_thread_rates(monkeypatch):
     for k, sc in scale.items():
         d = float(np.max(np.abs(one[k] - split[k])))
         assert d <= RTOL * sc, f"{k}: lanes = 3 differs from lanes = 1 by {d:.3e} = {d / sc:.2e} x scale"
+    # G_i of the last step's first stage: sum (rho_j - rho_i) grad W V_j, so the densities' own
+    # differences between the runs (a few float32 ulp of rho0, as asserted above) reach it
+    # divided by ~h (sum |grad W| V_j ~ 1/h): allow 4 ulp(rho0) / h (~1.5e-4 of rho0 g / c0^2 here)
+    tol_g = 4 * float(np.spacing(np.float32(num.rho0))) / num.h
+    d = float(np.max(np.abs(one["grad_rho"] - split["grad_rho"])))
+    assert d <= tol_g, f"grad rho: lanes = 3 differs from lanes = 1 by {d:.3e} kg/m^4 > {tol_g:.3e}"
+    np.testing.assert_array_equal(one["fallback"], split["fallback"])
 
 
 def test_lane_count():

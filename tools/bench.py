@@ -395,7 +395,8 @@ GROUPS = (  # (group id, label) in table order
     ("other", "other kernels"),
 )
 _KEY_GROUP = {"cell_keys": "neighbour_build", "gather_particles": "neighbour_build",
-              "take_sorted": "neighbour_build", "cell_first": "neighbour_build", "update_ghosts": "ghost_mls", "density_gradient": "density_gradient", "fluid_rates": "rates",
+              "take_sorted": "neighbour_build", "cell_first": "neighbour_build", "update_ghosts": "ghost_mls", "density_gradient": "density_gradient",
+              "density_gradient_lane_sum": "density_gradient", "fluid_rates": "rates",
               "rk4_stage": "rk4_update", "rk4_finish": "rk4_update", "speed_accel_max": "dt_reduction",
               "choose_time_step": "dt_reduction"}
 

@@ -105,7 +105,7 @@ class FluidSolver:
     arrays is not a particle's identity (``ids`` is); ``fluid()`` returns id order.
     """
 
-    #: the rates pass on CUDA splits each particle's neighbour loop over ``rate_lanes`` threads
+    #: the density-gradient and rates passes on CUDA split each particle's neighbour loop over ``rate_lanes`` threads
     #: (kernels/fluid.py) so that about this many threads run; WSPH_RATE_LANES fixes the count
     RATE_THREADS = 1.6e6
     MAX_RATE_LANES = 4
@@ -169,9 +169,11 @@ class FluidSolver:
         self.acc_x, self.acc_u, self.acc_rho = vec(), vec(), sca()
         self.grad_rho = vec()
         self.diffusion_rate = sca()
-        # each lane's partial sums of the rates (one unused entry when rate_lanes = 1)
-        self.rate_partials = wp.zeros(n * self.rate_lanes if self.rate_lanes > 1 else 1, dtype=kfluid.RateSums,
-                                      device=dev)
+        # each lane's partial sums (one unused entry when rate_lanes = 1): one buffer, seen as RateSums
+        # by the rates pass and as RenormSums (smaller) by the density gradient, which runs before it
+        n_part = n * self.rate_lanes if self.rate_lanes > 1 else 1
+        self.rate_partials = wp.zeros(n_part, dtype=kfluid.RateSums, device=dev)
+        self.renorm_partials = wp.array(ptr=self.rate_partials.ptr, dtype=kfluid.RenormSums, shape=n_part, device=dev)
         self.renorm_fallback = wp.zeros(n, dtype=wp.int32, device=dev)
         self.maxima = wp.zeros(2, dtype=float, device=dev)
         self.dt = wp.zeros(1, dtype=float, device=dev)
@@ -192,12 +194,16 @@ class FluidSolver:
         s, sol = self.state, self.solids
         cells = self.cells.cells
         sol.refresh(cells, s, self.prm, self.time, self.dt, c_stage)
-        if first:
-            wp.launch(self._density_gradient, dim=self.n, device=self.device,
-                      inputs=[cells, sol.cells, s.x, s.rho, s.mass, sol.ghosts, sol.solids, self.prm],
-                      outputs=[self.grad_rho, self.renorm_fallback])
-        kernel = self._rates_first if first else self._rates_frozen
         lanes = self.rate_lanes
+        if first:
+            wp.launch(self._density_gradient, dim=self.n * lanes, device=self.device,
+                      inputs=[cells, sol.cells, s.x, s.rho, s.mass, sol.ghosts, sol.solids, self.prm, lanes,
+                              self.renorm_partials],
+                      outputs=[self.grad_rho, self.renorm_fallback])
+            if lanes > 1:
+                wp.launch(kfluid.density_gradient_lane_sum, dim=self.n, device=self.device,
+                          inputs=[lanes, self.renorm_partials, self.prm], outputs=[self.grad_rho, self.renorm_fallback])
+        kernel = self._rates_first if first else self._rates_frozen
         wp.launch(kernel, dim=self.n * lanes, device=self.device,
                   inputs=[cells, sol.cells, s.x, s.u, s.rho, s.mass, self.grad_rho, sol.ghosts, sol.solids,
                           self.prm, lanes, self.rate_partials, self.diffusion_rate],
