@@ -32,7 +32,7 @@ step() {  # step NAME MAX_SECONDS DONE_FILE command...
   timeout "$t" "$@" >> "$L" 2>&1; echo "rc=$? $(date +%T)" >> "$L"
   sync_out
 }
-STEPS=${STEPS:-"bench breakwater devices compare deck diag still wall dam flume"}
+STEPS=${STEPS:-"bench baselines breakwater devices compare deck diag still wall dam flume"}
 want() { case " $STEPS " in *" $1 "*) return 0;; *) return 1;; esac; }
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv >> "$L" 2>&1
 git log -1 --format='commit %h %s' >> "$L" 2>/dev/null
@@ -42,11 +42,11 @@ want devices && step devices 90 "$OUT/devices_done" sh -c "python3 -m pytest -q 
 grep -Eq "failed|error" "$OUT/devices.log" 2>/dev/null && { export WSPH_GHOST_LANES=1; echo "== devices failed: WSPH_GHOST_LANES=1" >> "$L"; }
 want bench && step bench 150 "$OUT/bench_walls.json" python3 tools/bench.py --case walls --devices cuda --profile \
   --target-seconds 1 --out "$OUT/bench_walls.json"
-want bench && [ -z "${WSPH_GHOST_LANES:-}" ] && step bench_lanes1 60 "$OUT/bench_walls_lanes1.json" env WSPH_GHOST_LANES=1 \
+want baselines && [ -z "${WSPH_GHOST_LANES:-}" ] && step bench_lanes1 60 "$OUT/bench_walls_lanes1.json" env WSPH_GHOST_LANES=1 \
   python3 tools/bench.py --case walls --devices cuda --profile --sizes 8e4 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_lanes1.json"
 want bench && step bench_rates1 60 "$OUT/bench_walls_rates1.json" env WSPH_RATE_LANES=1 \
   python3 tools/bench.py --case walls --devices cuda --profile --sizes 8e4 3.2e5 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_rates1.json"
-want bench && step bench_rates8 60 "$OUT/bench_walls_rates8.json" env WSPH_RATE_LANES=8 \
+want baselines && step bench_rates8 60 "$OUT/bench_walls_rates8.json" env WSPH_RATE_LANES=8 \
   python3 tools/bench.py --case walls --devices cuda --profile --sizes 2e4 8e4 3.2e5 --target-seconds 1 --out "$OUT/bench_walls_rates8.json"
 want breakwater && step breakwater 200 "$OUT/breakwater/summary_done" sh -c "python3 tools/paper_cases.py run --case breakwater \
   --device cuda --out $OUT/breakwater --t-end 10 --segment 1.0 ${PAPER_SETS:-} --silent && touch $OUT/breakwater/summary_done"
