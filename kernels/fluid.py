@@ -10,13 +10,14 @@ written once (``add_pair``) and used for both. Variants (diffusion form, frozen
 diffusion, ghosts or not) are the same source specialised with ``wp.static`` by
 the cached factories below, never copied kernels.
 
-The rates pass can split each particle's neighbour loop over ``lanes`` threads
-(thread t: particle t // lanes, lane t % lanes; candidate k of the concatenated
-spans goes to lane k mod lanes, ``lane_first``). With lanes > 1 every thread
-writes its partial sums, and ``rates_lane_sum`` adds them in lane order and
-finishes, so the result does not depend on thread scheduling. One thread per
-particle leaves a GPU mostly waiting on memory below a few hundred thousand
-particles; on the CPU lanes = 1.
+The density-gradient and rates passes can split each particle's neighbour loop
+over ``lanes`` threads (thread t: particle t // lanes, lane t % lanes; candidate k
+of the concatenated spans goes to lane k mod lanes, ``lane_first``). With lanes > 1
+every thread writes its partial sums, and the lane-sum kernels add them in lane
+order and finish, so the result does not depend on thread scheduling. It pays
+only where one thread per particle leaves the GPU short of threads: measured on an
+H100, below about 160 k particles (``FluidSolver.RATE_THREADS``); above, the extra
+span searches and the partial sums' memory traffic cost more. On the CPU lanes = 1.
 """
 import functools
 

@@ -42,7 +42,7 @@ def test_perforated_breakwater_ci_size():
     """
     sc = wsph.load_scene(os.path.join(SCENES, "perforated_breakwater.py"), s=0.08, dx=0.02, L=3.0, B=0.6,
                          d2=0.08, openings="0.16,0.34", t_end=3.5, ramp_periods=1.0, output_every=0.5, c0=31.0, H=0.06,
-                         probe_every=0.01)
+                         probe_every=0.01, density_band=0.05)  # the solver's strict band, not the paper run's
     sim = Simulation(sc, device="cpu")
     assert all(b.mode == "multi" for b in sim.solver.solids.blocks[2:])
     sim.run(progress=False)
@@ -79,7 +79,7 @@ def test_horizontal_deck_ci_size():
     0.25 m stroke drives water through the 4-dx deck: the full case needs dx = H_d/4 on a GPU.)"""
     sc = wsph.load_scene(os.path.join(SCENES, "horizontal_deck.py"), dx=0.02, deck_thickness=0.08, L=3.0,
                          deck_x=1.0, deck_top_above_swl=0.1, stroke_half=0.05, ramp_periods=1.0, t_end=2.6,
-                         output_every=0.4, probe_every=0.01)
+                         output_every=0.4, probe_every=0.01, density_band=0.05)  # strict: no slam here
     sim = Simulation(sc, device="cpu")
     assert sim.solver.solids.blocks[-1].mode == "multi"
     sim.run(progress=False)

@@ -2,7 +2,7 @@
 threads give the results of one thread per particle, to float rounding (kernels/fluid.py,
 ``density_gradient_pass``, ``rates_pass`` and their lane sums).
 
-On CUDA the solver splits the loop below a few hundred thousand particles (``FluidSolver.
+On CUDA the solver splits the loop below about 160 k particles (``FluidSolver.
 choose_rate_lanes``); the CPU backend runs one thread per particle. The split is run here on
 the CPU with lanes = 3 (candidates dealt unevenly: every span length mod 3 occurs) against
 lanes = 1.
@@ -76,14 +76,14 @@ def test_split_loop_gives_the_one_thread_rates(monkeypatch):
 
 
 def test_lane_count():
-    """One thread per particle on the CPU; on CUDA the power of two <= 4 that keeps n lanes within
-    RATE_THREADS; a count given is used as given, and a count below 1 is an input error."""
+    """One thread per particle on the CPU; on CUDA the measured best (FluidSolver.RATE_THREADS): 4
+    lanes at 20 k particles, 2 at 80 k, 1 at 320 k; a count given is used as given, and a count
+    below 1 is an input error."""
     assert FluidSolver.choose_rate_lanes(80_000, "cpu") == 1
     assert FluidSolver.choose_rate_lanes(80_000, "cpu", lanes=3) == 3
     with pytest.raises(wsph.InputError):
         FluidSolver.choose_rate_lanes(80_000, "cpu", lanes=0)
     if wp.is_cuda_available():
-        cap = FluidSolver.RATE_THREADS
-        assert FluidSolver.choose_rate_lanes(int(cap / 8), "cuda") == 4
-        assert FluidSolver.choose_rate_lanes(int(cap / 2), "cuda") == 2
-        assert FluidSolver.choose_rate_lanes(int(cap), "cuda") == 1
+        assert FluidSolver.choose_rate_lanes(20_000, "cuda") == 4
+        assert FluidSolver.choose_rate_lanes(80_000, "cuda") == 2
+        assert FluidSolver.choose_rate_lanes(320_000, "cuda") == 1

@@ -32,7 +32,8 @@ LOG_KEYS = {"t", "dt", "steps", "mass", "kinetic_energy", "potential_energy", "b
 
 def test_log_gives_the_largest_density_deviation(tmp_path):
     """At t = 0 in a hydrostatic tank the densest particle is in the bed row: rho/rho0 - 1 =
-    exp(g (H - dx/2) / c0^2) - 1 (the initial state, DESIGN §1), and nothing moves."""
+    exp(g (H - dx/2) / c0^2) - 1 (the initial state, DESIGN §1), and nothing moves; no particle
+    is inside the walls at any output."""
     from wsph.simulation import Simulation
 
     H, dx = 0.3, 0.05
@@ -46,6 +47,7 @@ def test_log_gives_the_largest_density_deviation(tmp_path):
     assert recs[0]["density_deviation_at"][1] == pytest.approx(dx / 2, abs=1e-6)
     assert recs[0]["speed_max"] == 0.0
     assert all(abs(r["density_deviation_max"]) < sc.density_band for r in recs)
+    assert [r["particles_inside_solids"] for r in recs] == [0] * len(recs)
 
 
 @pytest.fixture(scope="module")

@@ -105,9 +105,13 @@ class FluidSolver:
     arrays is not a particle's identity (``ids`` is); ``fluid()`` returns id order.
     """
 
-    #: the density-gradient and rates passes on CUDA split each particle's neighbour loop over ``rate_lanes`` threads
-    #: (kernels/fluid.py) so that about this many threads run; WSPH_RATE_LANES fixes the count
-    RATE_THREADS = 1.6e6
+    #: the density-gradient and rates passes on CUDA split each particle's neighbour loop over
+    #: ``rate_lanes`` threads (kernels/fluid.py) while n lanes stays within RATE_THREADS;
+    #: WSPH_RATE_LANES fixes the count. Measured on an H100 (walls bench, particle-steps/s,
+    #: lanes 1 / 2 / 4 / 8): 20 k 4.07e7 / 5.09e7 / 6.15e7 / 5.84e7; 80 k 1.31e8 / 1.44e8 /
+    #: 1.29e8 / 1.04e8; 320 k 2.63e8 / 2.33e8 / 1.84e8 / 1.32e8; 700 k 3.18e8 / 2.72e8 / 2.05e8.
+    #: So: 4 lanes at 20 k, 2 at 80 k, 1 from about 160 k on.
+    RATE_THREADS = 2.4e5
     MAX_RATE_LANES = 4
 
     def __init__(self, numerics: Numerics, x, u, rho, mass=None, device=None, use_graph=True, chunk=200,

@@ -196,6 +196,7 @@ class Simulation:
             "unserved_ghost_pairs": diag["unserved_ghost_pairs"], "particles_lost": sol.last_bad_count,
             "density_deviation_max": diag["density_deviation_max"],
             "density_deviation_at": diag["density_deviation_at"], "speed_max": diag["speed_max"],
+            "particles_inside_solids": self.particles_inside_solids(),
             "wall_s": wallclock.time() - wall_start,
         }
         if self.measure is not None:
