@@ -118,6 +118,22 @@ class RenormSums:
 
 
 @wp.func
+def renorm_sums_zero() -> RenormSums:
+    acc = RenormSums()
+    acc.m = wp.mat22(0.0)
+    acc.raw = wp.vec2(0.0)
+    return acc
+
+
+@wp.func
+def renorm_sums_add(a: RenormSums, b: RenormSums) -> RenormSums:
+    out = a
+    out.m = a.m + b.m
+    out.raw = a.raw + b.raw
+    return out
+
+
+@wp.func
 def add_renorm_pair(acc: RenormSums, rho_i: float, r_ji: wp.vec2, r2: float, rho_j: float, v_j: float,
                     prm: FluidParams) -> RenormSums:
     out = acc
@@ -168,9 +184,7 @@ def density_gradient_pass(with_ghosts: bool):
         lane = t - i * lanes
         xi = x[i]
         rho_i = rho[i]
-        acc = RenormSums()
-        acc.m = wp.mat22(0.0)
-        acc.raw = wp.vec2(0.0)
+        acc = renorm_sums_zero()
         seen = int(0)  # candidates in the spans before this one (all lanes')
         for row in range(cells.n_rows):
             span = row_span(cells, xi, row, prm.r_search)
@@ -211,13 +225,9 @@ def density_gradient_lane_sum(
 ):
     """The lanes' partial renormalisation sums of each particle added in lane order, then G_i."""
     i = wp.tid()
-    acc = RenormSums()
-    acc.m = wp.mat22(0.0)
-    acc.raw = wp.vec2(0.0)
+    acc = renorm_sums_zero()
     for lane in range(lanes):
-        p = partial[i * lanes + lane]
-        acc.m = acc.m + p.m
-        acc.raw = acc.raw + p.raw
+        acc = renorm_sums_add(acc, partial[i * lanes + lane])
     finish_density_gradient(i, acc, prm, grad_rho, renorm_fallback)
 
 
@@ -230,6 +240,28 @@ class RateSums:
     div: float
     diff: float
     xsph: wp.vec2
+
+
+@wp.func
+def rate_sums_zero() -> RateSums:
+    acc = RateSums()
+    acc.force = wp.vec2(0.0)
+    acc.visc = wp.vec2(0.0)
+    acc.div = 0.0
+    acc.diff = 0.0
+    acc.xsph = wp.vec2(0.0)
+    return acc
+
+
+@wp.func
+def rate_sums_add(a: RateSums, b: RateSums) -> RateSums:
+    out = a
+    out.force = a.force + b.force
+    out.visc = a.visc + b.visc
+    out.div = a.div + b.div
+    out.diff = a.diff + b.diff
+    out.xsph = a.xsph + b.xsph
+    return out
 
 
 @functools.cache
@@ -275,19 +307,9 @@ def rates_lane_sum(diffusion: str, frozen: bool):
         dx_dt: wp.array(dtype=wp.vec2),
     ):
         i = wp.tid()
-        acc = RateSums()
-        acc.force = wp.vec2(0.0)
-        acc.visc = wp.vec2(0.0)
-        acc.div = 0.0
-        acc.diff = 0.0
-        acc.xsph = wp.vec2(0.0)
+        acc = rate_sums_zero()
         for lane in range(lanes):
-            p = partial[i * lanes + lane]
-            acc.force = acc.force + p.force
-            acc.visc = acc.visc + p.visc
-            acc.div = acc.div + p.div
-            acc.diff = acc.diff + p.diff
-            acc.xsph = acc.xsph + p.xsph
+            acc = rate_sums_add(acc, partial[i * lanes + lane])
         finish(i, acc, u[i], rho[i], prm, diffusion_rate, drho_dt, du_dt, dx_dt)
 
     return sum_lanes
@@ -379,12 +401,7 @@ def rates_pass(diffusion: str, frozen: bool, with_ghosts: bool = False):
         rho_i = rho[i]
         p_i = state_equation(rho_i, prm)
         g_i = grad_rho[i]
-        acc = RateSums()
-        acc.force = wp.vec2(0.0)
-        acc.visc = wp.vec2(0.0)
-        acc.div = 0.0
-        acc.diff = 0.0
-        acc.xsph = wp.vec2(0.0)
+        acc = rate_sums_zero()
         seen = int(0)  # candidates in the spans before this one (all lanes')
         for row in range(cells.n_rows):
             span = row_span(cells, xi, row, prm.r_search)
