@@ -90,3 +90,23 @@ def test_horizontal_deck_ci_size():
     rear = pr["patch"]["rear_deck"]
     assert np.all(np.isfinite(rear[~np.isnan(rear)]))
     assert sim.particles_inside_solids() == 0
+
+
+def test_report_counts_particles_inside_solids():
+    """tools/paper_cases.py report lists, per snapshot, the particles inside each static body and
+    the deepest of them (in dx): exact for points at known depths in a rotated square."""
+    import paper_cases
+
+    dx, c, s = 0.01, np.array([1.0, 0.5]), 0.1  # a square of side s centred at c, turned by 30 degrees
+    a = np.radians(30.0)
+    rot = np.array([[np.cos(a), -np.sin(a)], [np.sin(a), np.cos(a)]])
+    corners = [c + rot @ np.array(v) for v in ((-s / 2, -s / 2), (s / 2, -s / 2), (s / 2, s / 2), (-s / 2, s / 2))]
+    geometry = {"bodies": {"block": [list(v) for v in corners], "piston": [[0, 0], [0.1, 0], [0.1, 1], [0, 1]]}}
+    # inside at 0.3 dx and 2.0 dx from the nearest face; outside at 0.5 dx; one in the piston's rest box
+    pts = [c + rot @ np.array([0.0, s / 2 - 0.3 * dx]), c + rot @ np.array([s / 2 - 2.0 * dx, 0.0]),
+           c + rot @ np.array([0.0, s / 2 + 0.5 * dx]), np.array([0.05, 0.5])]
+    snap = {"x": np.array([p[0] for p in pts]), "z": np.array([p[1] for p in pts])}
+    found = paper_cases.inside_solids(geometry, snap, dx)
+    assert list(found) == ["block"]
+    count, deepest = found["block"]
+    assert count == 2 and deepest == pytest.approx(2.0, abs=1e-9)

@@ -436,6 +436,46 @@ def _load_snap(data, s):
         return {k: z[k] for k in z.files}
 
 
+def inside_solids(geometry, snap, dx, skip=("piston",)) -> dict:
+    """{body: (count, deepest [dx])} of the snapshot's particles inside each static body (the
+    piston's polygon is its rest position, so it is skipped)."""
+    from wsph.geometry import Polygon
+
+    xz = np.c_[snap["x"], snap["z"]]
+    out = {}
+    for name, v in geometry["bodies"].items():
+        if name in skip:
+            continue
+        depth = -np.max(Polygon(np.asarray(v, float)).signed(xz), axis=1)  # > 0 inside (convex)
+        inside = depth > 0
+        if inside.any():
+            out[name] = (int(inside.sum()), float(depth[inside].max() / dx))
+    return out
+
+
+def _inside_rows(data, summary) -> list:
+    """Report rows: particles inside solids at each snapshot, and the largest count that the
+    run's log.jsonl gives at an output (runs made since it records them)."""
+    rows = []
+    for s in summary["snapshots"]:
+        found = inside_solids(summary["geometry"], _load_snap(data, s), summary["dx"])
+        n = sum(c for c, _ in found.values())
+        rows.append((f"particles inside solids at t = {s['t']:.3f} s (snapshot)",
+                     f"{n}" + (" (" + ", ".join(f"{k}: {c}, deepest {d:.2f} dx" for k, (c, d) in found.items()) + ")"
+                               if found else "")))
+    log = os.path.join(data, "run", "log.jsonl")
+    if os.path.exists(log):
+        with open(log) as f:
+            recs = [json.loads(line) for line in f if line.strip()]
+        counted = [r for r in recs if "particles_inside_solids" in r]
+        if counted:
+            worst = max(counted, key=lambda r: r["particles_inside_solids"])
+            rows.append(("particles inside solids at the outputs (log.jsonl): largest count",
+                         f"{worst['particles_inside_solids']} at t = {worst['t']:.3f} s "
+                         f"({sum(r['particles_inside_solids'] > 0 for r in counted)} of {len(counted)} outputs)"))
+    return rows
+
+
 def _draw_solids(ax, geometry, skip=("piston",), color="0.35"):
     from matplotlib.patches import Polygon as MPoly
 
@@ -817,7 +857,7 @@ def cmd_report(args) -> int:
             ("complete", str(summary.get("complete")) + (f" (error: {summary['error']})" if summary.get("error") else ""))]
     sets = " ".join(f"--set {k}={v}" for k, v in summary.get("sets", {}).items()) or "(scene defaults)"
     md = [f"# {summary['case']}: {os.path.basename(summary['scene'])} {sets}", "", "| quantity | value |", "|---|---|"]
-    md += [f"| {k} | {v} |" for k, v in head + rows]
+    md += [f"| {k} | {v} |" for k, v in head + rows + _inside_rows(data, summary)]
     md += ["", "Figures:", ""] + [f"* `{p}`" for p in files]
     if summary["snapshots"]:
         md += ["", "Snapshots: " + ", ".join(
