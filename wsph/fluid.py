@@ -100,6 +100,7 @@ class FluidSolver:
     use_graph: capture the step as a CUDA graph (CUDA only).
     bounds   : (xmin, xmax, zmin, zmax) [m] covered by the neighbour cells (the scene's
                domain); default: the initial extent with half its span on every side.
+    rate_lanes: threads per particle in the neighbour passes; default ``choose_rate_lanes``.
 
     The particle arrays are re-sorted by cell at every step: index i of the state
     arrays is not a particle's identity (``ids`` is); ``fluid()`` returns id order.
@@ -148,9 +149,9 @@ class FluidSolver:
     # -- set-up ---------------------------------------------------------------
     @classmethod
     def choose_rate_lanes(cls, n: int, device, lanes=None) -> int:
-        """Threads per particle in the rates pass: ``lanes`` if given, else WSPH_RATE_LANES, else on
-        CUDA the largest power of two <= MAX_RATE_LANES with n lanes <= RATE_THREADS (1 on the CPU,
-        whose backend runs a kernel on one thread)."""
+        """Threads per particle in the density-gradient and rates passes: ``lanes`` if given, else
+        WSPH_RATE_LANES, else on CUDA the largest power of two <= MAX_RATE_LANES with n lanes <=
+        RATE_THREADS (1 on the CPU, whose backend runs a kernel on one thread)."""
         if lanes is None and os.environ.get("WSPH_RATE_LANES"):
             lanes = int(os.environ["WSPH_RATE_LANES"])
         if lanes is not None:
