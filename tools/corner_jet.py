@@ -31,7 +31,8 @@ import wsph  # noqa: E402
 DX = 0.0045
 
 
-def build(u=1.5, w=-0.5, ghosts="auto", thickness=4, layers=6, c0=31.3, diffusion="hybrid", t_end=0.15):
+def build(u=1.5, w=-0.5, ghosts="auto", thickness=4, layers=6, c0=31.3, diffusion="hybrid", t_end=0.15,
+          keep_out=False):
     """The scene and the piece's box (x0, x1, z0, z1) [m]."""
     dx = DX
     sc = wsph.Scene(name="corner_jet", dx=dx, t_end=t_end, still_water=0.3)
@@ -40,7 +41,7 @@ def build(u=1.5, w=-0.5, ghosts="auto", thickness=4, layers=6, c0=31.3, diffusio
     x1 = x0 + thickness * dx
     z0, z1 = sc.snap(0.1), sc.snap(0.3)
     sc.rectangle("piece", x0, x1, z0, z1, ghosts=ghosts)
-    sc.set_numerics(c0=c0, diffusion=diffusion)
+    sc.set_numerics(c0=c0, diffusion=diffusion, keep_out=keep_out)
     sc.fluid_block(x0 - sc.snap(0.1), x1, z1, z1 + layers * dx, velocity=(u, w), hydrostatic=False)
     sc.set_output(every=t_end, vtk=False, usd=False, figures=0)
     return sc, (x0, x1, z0, z1)
@@ -64,13 +65,14 @@ def main(argv=None):
     p.add_argument("--diffusion", default="hybrid")
     p.add_argument("--t-end", type=float, default=0.15)
     p.add_argument("--c0", type=float, default=31.3, help="sound speed [m/s]")
+    p.add_argument("--keep-out", action="store_true", help="Numerics.keep_out (not in the paper)")
     p.add_argument("--device", default="cpu")
     a = p.parse_args(argv)
     dx = DX
-    sc, box = build(a.u, a.w, a.ghosts, a.thickness, a.layers, a.c0, a.diffusion, a.t_end)
+    sc, box = build(a.u, a.w, a.ghosts, a.thickness, a.layers, a.c0, a.diffusion, a.t_end, a.keep_out)
     x0, x1, z0, z1 = box
     sim = wsph.Simulation(sc, device=a.device)
-    worst = 0.0
+    worst, moves = 0.0, 0
     for t in np.arange(0.005, a.t_end + 1e-9, 0.005):
         sim.solver.advance_to(float(t))
         d = sim.fluid()
@@ -81,11 +83,12 @@ def main(argv=None):
         near = (np.abs(x - 0.5 * (x0 + x1)) < 0.05) & (np.abs(z - z1) < 0.05)
         dev = np.abs(d["rho"][near] / 1000.0 - 1.0).max() if near.any() else 0.0
         bad = sim.solver.check(sc.density_band, sc.domain)
+        moves += sim.solver.take_kept_out()
         where = ", ".join(f"({(xi - x1) / dx:+.2f}, {(zi - z1) / dx:+.2f})" for xi, zi in zip(x[inside], z[inside]))
         print(f"t = {t:.3f} s: inside {int(inside.sum())}, deepest {deep:.3f} dx, max |rho/rho0-1| near "
               f"{dev:.4f}, invalid {len(bad)}" + (f"; inside at (x - x1, z - z1) / dx = {where}" if where else ""),
               flush=True)
-    print(f"deepest over the run: {worst:.3f} dx")
+    print(f"deepest over the run: {worst:.3f} dx" + (f"; {moves} moves out of the piece" if a.keep_out else ""))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,6 @@
 """A block of water thrown up against the underside of a thin plate: does it get into the plate?
 
-    python tools/slam_plate.py [--U 4] [--c0 25.3] [--t-end 0.08] [--ghosts auto] [--where]
+    python tools/slam_plate.py [--U 4] [--c0 25.3] [--t-end 0.08] [--ghosts auto] [--where] [--keep-out]
 
 The micro-case of the deck's entries (docs/open/paper-case-failures.md): dx = 2.875 mm (the
 deck's H_d/4), a plate 4 dx thick and 0.2 m long at z = 0.2 m in an empty 0.4 m tank, and under
@@ -23,6 +23,30 @@ import wsph  # noqa: E402
 DX = 0.002875
 
 
+def simulate(U=4.0, c0=25.3, t_end=0.08, ghosts="auto", width=0.06, keep_out=False, device="cpu"):
+    """Run the slam, yielding every 1 ms a dict: t [s], sim, fluid (id order), inside (mask),
+    depth (inside the plate [dx], 0 outside), plate (x0, x1, z0, z1) [m]."""
+    dx = DX
+    sc = wsph.Scene(name="slam", dx=dx, t_end=t_end, still_water=0.1, density_band=0.9)
+    sc.tank(0.0, 0.4, 0.0, 0.4)
+    z0 = sc.snap(0.2)
+    z1 = z0 + 4 * dx
+    x0, x1 = sc.snap(0.1), sc.snap(0.3)
+    sc.rectangle("plate", x0, x1, z0, z1, ghosts=ghosts)
+    sc.set_numerics(c0=c0, diffusion="hybrid", keep_out=keep_out)
+    xc, half = sc.snap(0.2), sc.snap(width / 2)
+    sc.fluid_block(xc - half, xc + half, z0 - sc.snap(0.04) - 2 * dx, z0 - 2 * dx, velocity=(0.0, U),
+                   hydrostatic=False)
+    sc.set_output(every=t_end, vtk=False, usd=False, figures=0)
+    sim = wsph.Simulation(sc, device=device)
+    for t in np.arange(0.001, t_end + 1e-9, 0.001):
+        sim.solver.advance_to(float(t))
+        d = sim.fluid()
+        inside = (d["x"] > x0) & (d["x"] < x1) & (d["z"] > z0) & (d["z"] < z1)
+        depth = np.where(inside, np.minimum.reduce([d["z"] - z0, z1 - d["z"], d["x"] - x0, x1 - d["x"]]), 0.0) / dx
+        yield {"t": float(t), "sim": sim, "fluid": d, "inside": inside, "depth": depth, "plate": (x0, x1, z0, z1)}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--U", type=float, default=4.0, help="the block's upward speed [m/s]")
@@ -31,36 +55,24 @@ def main(argv=None):
     p.add_argument("--ghosts", default="auto")
     p.add_argument("--width", type=float, default=0.06, help="block width [m]")
     p.add_argument("--where", action="store_true", help="print where the inside particles are")
+    p.add_argument("--keep-out", action="store_true", help="Numerics.keep_out (not in the paper)")
     p.add_argument("--device", default="cpu")
     a = p.parse_args(argv)
-    dx = DX
-    sc = wsph.Scene(name="slam", dx=dx, t_end=a.t_end, still_water=0.1, density_band=0.9)
-    sc.tank(0.0, 0.4, 0.0, 0.4)
-    z0 = sc.snap(0.2)
-    z1 = z0 + 4 * dx
-    x0, x1 = sc.snap(0.1), sc.snap(0.3)
-    sc.rectangle("plate", x0, x1, z0, z1, ghosts=a.ghosts)
-    sc.set_numerics(c0=a.c0, diffusion="hybrid")
-    xc, half = sc.snap(0.2), sc.snap(a.width / 2)
-    sc.fluid_block(xc - half, xc + half, z0 - sc.snap(0.04) - 2 * dx, z0 - 2 * dx, velocity=(0.0, a.U),
-                   hydrostatic=False)
-    sc.set_output(every=a.t_end, vtk=False, usd=False, figures=0)
-    sim = wsph.Simulation(sc, device=a.device)
-    worst, most = 0.0, 0
-    for t in np.arange(0.001, a.t_end + 1e-9, 0.001):
-        sim.solver.advance_to(float(t))
-        d = sim.fluid()
-        inside = (d["x"] > x0) & (d["x"] < x1) & (d["z"] > z0) & (d["z"] < z1)
-        depth = np.where(inside, np.minimum.reduce([d["z"] - z0, z1 - d["z"], d["x"] - x0, x1 - d["x"]]), 0.0) / dx
+    worst, most, moves, sim = 0.0, 0, 0, None
+    for r in simulate(a.U, a.c0, a.t_end, a.ghosts, a.width, a.keep_out, a.device):
+        d, inside, depth, sim = r["fluid"], r["inside"], r["depth"], r["sim"]
+        x0, _, z0, _ = r["plate"]
         dev = d["rho"] / sim.numerics.rho0 - 1.0
         n = int(inside.sum())
         most, worst = max(most, n), max(worst, float(depth.max()))
-        print(f"t = {t:.3f} s: inside {n}, deepest {depth.max():.2f} dx, rho/rho0 - 1 in "
+        moves += sim.solver.take_kept_out()
+        print(f"t = {r['t']:.3f} s: inside {n}, deepest {depth.max():.2f} dx, rho/rho0 - 1 in "
               f"[{dev.min():+.3f}, {dev.max():+.3f}], |u| max {np.hypot(d['u'], d['w']).max():.2f} m/s", flush=True)
         if a.where and n:
-            print("    " + "; ".join(f"({(d['x'][j] - x0) / dx:.1f}, {(d['z'][j] - z0) / dx:.2f}) dx, u = "
+            print("    " + "; ".join(f"({(d['x'][j] - x0) / DX:.1f}, {(d['z'][j] - z0) / DX:.2f}) dx, u = "
                                      f"({d['u'][j]:.2f}, {d['w'][j]:.2f})" for j in np.flatnonzero(inside)[:8]))
-    print(f"U = {a.U} m/s, c0 = {a.c0} m/s: at most {most} particles inside, deepest {worst:.2f} dx")
+    print(f"U = {a.U} m/s, c0 = {a.c0} m/s: at most {most} particles inside, deepest {worst:.2f} dx"
+          + (f"; {moves} moves out of the plate" if a.keep_out else ""))
 
 
 if __name__ == "__main__":

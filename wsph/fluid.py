@@ -8,7 +8,8 @@ al. 2015) is, all on the device:
 2. stage 1: renormalised density gradients G_i (eq. 5), rates with the diffusive
    term D_i (eq. 2-9), which is stored;
 3. dt from max |u| and max |du/dt| (device reduction), clipped to the stop time;
-4. stages 2-4 with D_i frozen; RK4 update; t += dt.
+4. stages 2-4 with D_i frozen; RK4 update; (with ``Numerics.keep_out``, particles
+   inside a static body put back on its nearest face); t += dt.
 
 On CUDA the step is captured once as a CUDA graph and replayed; the host reads
 the clock back only every ``chunk`` steps.
@@ -145,6 +146,10 @@ class FluidSolver:
         self._lanes_frozen = kfluid.rates_lane_sum(numerics.diffusion, frozen=True)
         self._graph = None
         self.last_bad_count = 0
+        self.kept_out = wp.zeros(1, dtype=wp.int32, device=self.device)
+        static = [k + 1 for k, b in enumerate(self.solids.bodies) if b.motion is None]
+        self._keep_out_bodies = (wp.array(np.array(static, dtype=np.int32), dtype=wp.int32, device=self.device)
+                                 if numerics.keep_out and static else None)
 
     # -- set-up ---------------------------------------------------------------
     @classmethod
@@ -251,6 +256,11 @@ class FluidSolver:
                   inputs=[self.x0, self.u0, self.rho0, self.kx, self.ku, self.krho,
                           self.acc_x, self.acc_u, self.acc_rho, self.dt],
                   outputs=[s.x, s.u, s.rho])
+        if self._keep_out_bodies is not None:
+            f = self.solids.solids
+            wp.launch(kchecks.keep_out_of_static_bodies, dim=self.n, device=self.device,
+                      inputs=[s.x, s.u, f.face_a, f.face_n, f.face_first, f.face_count, self._keep_out_bodies],
+                      outputs=[self.kept_out])
         wp.launch(kint.advance_clock, dim=1, device=self.device, inputs=[self.dt, self.t_next, self.time, self.steps])
 
     def step(self, n: int = 1):
@@ -375,6 +385,12 @@ class FluidSolver:
             "du_dt": self.ku.numpy()[order], "dx_dt": self.kx.numpy()[order],
             "grad_rho": self.grad_rho.numpy()[order], "renorm_fallback": self.renorm_fallback.numpy()[order],
         }
+
+    def take_kept_out(self) -> int:
+        """Particles put back out of a static body (``Numerics.keep_out``) since the last call."""
+        n = int(self.kept_out.numpy()[0])
+        self.kept_out.zero_()
+        return n
 
     def diagnostics(self) -> dict:
         """Output-time quantities: total mass, kinetic and potential energy, beta bands, fallbacks,

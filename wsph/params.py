@@ -41,6 +41,9 @@ class Numerics:
     cfl_force       C_f: dt <= C_f sqrt(h / |a|max)
     skin_over_dx    neighbour-grid skin / dx; the grid is built once per step
     dt_max          upper bound on dt [s]
+    keep_out        after each step, put a fluid particle found inside a static body back on the
+                    body's nearest face, its velocity into the body removed (counted in
+                    log.jsonl). Not in the paper; off by default (docs/design-notes.md)
     """
 
     dx: float
@@ -60,6 +63,7 @@ class Numerics:
     cfl_force: float = 0.25
     skin_over_dx: float = 0.25
     dt_max: float = math.inf
+    keep_out: bool = False
 
     def __post_init__(self):
         def positive(name):
@@ -77,6 +81,8 @@ class Numerics:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise InputError(f"numerics: {name} must be a number >= 0, got {v!r}")
+        if not isinstance(self.keep_out, bool):
+            raise InputError(f"numerics: keep_out must be True or False, got {self.keep_out!r}")
         if self.diffusion not in DIFFUSION_FORMS:
             raise InputError(f"numerics: diffusion must be one of {DIFFUSION_FORMS}, got {self.diffusion!r}")
         if not (0 <= self.drho_a < self.drho_m):

@@ -197,6 +197,7 @@ class Simulation:
             "density_deviation_max": diag["density_deviation_max"],
             "density_deviation_at": diag["density_deviation_at"], "speed_max": diag["speed_max"],
             "particles_inside_solids": self.particles_inside_solids(),
+            "particles_kept_out": sol.take_kept_out(),
             "wall_s": wallclock.time() - wall_start,
         }
         if self.measure is not None:
