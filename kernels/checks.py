@@ -1,6 +1,8 @@
 """Run-time validity: NaN, the weakly-compressible density band, the domain; the optional keep-out step."""
 import warp as wp
 
+from .ghosts import Solids, sector_of
+
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})
 
@@ -43,28 +45,21 @@ def validity_check(
 def keep_out_of_static_bodies(
     x: wp.array(dtype=wp.vec2),
     u: wp.array(dtype=wp.vec2),
-    face_a: wp.array(dtype=wp.vec2),
-    face_n: wp.array(dtype=wp.vec2),
-    face_first: wp.array(dtype=wp.int32),
-    face_count: wp.array(dtype=wp.int32),
+    solids: Solids,
     static_bodies: wp.array(dtype=wp.int32),
     count: wp.array(dtype=wp.int32),
 ):
     """``Numerics.keep_out`` (not in the paper): a fluid particle inside a static convex body,
-    d = max_k (x - a_k) . n_k < 0, goes onto the face k of that maximum, x <- x - d n_k, and loses
-    its velocity into the body, u <- u - min(u . n_k, 0) n_k; each such move is counted."""
+    d = max_k (x - a_k) . n_k < 0 (k: ``sector_of``, the face of that maximum), goes onto face k,
+    x <- x - d n_k, and loses its velocity into the body, u <- u - min(u . n_k, 0) n_k; each such
+    move is counted."""
     i = wp.tid()
     for m in range(static_bodies.shape[0]):
         b = static_bodies[m]
         xi = x[i]
-        first = face_first[b]
-        d = float(-1.0e30)
-        n = wp.vec2(0.0)
-        for k in range(face_count[b]):
-            dk = wp.dot(xi - face_a[first + k], face_n[first + k])
-            if dk > d:
-                d = dk
-                n = face_n[first + k]
+        f = solids.face_first[b] + sector_of(xi, b, solids)
+        n = solids.face_n[f]
+        d = wp.dot(xi - solids.offset[b] - solids.face_a[f], n)
         if d < 0.0:
             x[i] = xi - d * n
             ui = u[i]

@@ -19,6 +19,7 @@ import numpy as np
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import wsph  # noqa: E402
+from corner_jet import inside_piece  # noqa: E402  (tools/ is the script's folder)
 
 DX = 0.002875
 
@@ -42,8 +43,8 @@ def simulate(U=4.0, c0=25.3, t_end=0.08, ghosts="auto", width=0.06, keep_out=Fal
     for t in np.arange(0.001, t_end + 1e-9, 0.001):
         sim.solver.advance_to(float(t))
         d = sim.fluid()
-        inside = (d["x"] > x0) & (d["x"] < x1) & (d["z"] > z0) & (d["z"] < z1)
-        depth = np.where(inside, np.minimum.reduce([d["z"] - z0, z1 - d["z"], d["x"] - x0, x1 - d["x"]]), 0.0) / dx
+        inside, depth = inside_piece(d, (x0, x1, z0, z1))
+        depth = np.where(inside, depth, 0.0) / dx
         yield {"t": float(t), "sim": sim, "fluid": d, "inside": inside, "depth": depth, "plate": (x0, x1, z0, z1)}
 
 

@@ -257,10 +257,8 @@ class FluidSolver:
                           self.acc_x, self.acc_u, self.acc_rho, self.dt],
                   outputs=[s.x, s.u, s.rho])
         if self._keep_out_bodies is not None:
-            f = self.solids.solids
             wp.launch(kchecks.keep_out_of_static_bodies, dim=self.n, device=self.device,
-                      inputs=[s.x, s.u, f.face_a, f.face_n, f.face_first, f.face_count, self._keep_out_bodies],
-                      outputs=[self.kept_out])
+                      inputs=[s.x, s.u, self.solids.solids, self._keep_out_bodies], outputs=[self.kept_out])
         wp.launch(kint.advance_clock, dim=1, device=self.device, inputs=[self.dt, self.t_next, self.time, self.steps])
 
     def step(self, n: int = 1):

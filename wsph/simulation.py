@@ -186,6 +186,7 @@ class Simulation:
     def _write_outputs(self, wall_start):
         sol = self.solver
         t = sol.t
+        snap = self.fluid()  # one host copy for the log's counts and the particle outputs
         diag = sol.diagnostics()
         record = {
             "t": t, "dt": sol.last_dt, "steps": sol.step_count, "particles": sol.n,
@@ -196,7 +197,7 @@ class Simulation:
             "unserved_ghost_pairs": diag["unserved_ghost_pairs"], "particles_lost": sol.last_bad_count,
             "density_deviation_max": diag["density_deviation_max"],
             "density_deviation_at": diag["density_deviation_at"], "speed_max": diag["speed_max"],
-            "particles_inside_solids": self.particles_inside_solids(),
+            "particles_inside_solids": self.particles_inside_solids(fluid=snap),
             "particles_kept_out": sol.take_kept_out(),
             "wall_s": wallclock.time() - wall_start,
         }
@@ -206,7 +207,6 @@ class Simulation:
         if self.folder is None:
             return record
         self.folder.append_log(record)
-        snap = self.fluid()
         if self._vtk is not None:
             self._vtk.write(t, snap)
         if self._usd is not None:
@@ -367,10 +367,11 @@ class Simulation:
         """Numpy arrays x, z, u, w, rho, p (and mass, id) of the fluid particles."""
         return self.solver.fluid()
 
-    def particles_inside_solids(self, depth: float = 0.0) -> int:
+    def particles_inside_solids(self, depth: float = 0.0, fluid: dict | None = None) -> int:
         """Fluid particles more than ``depth`` [m] inside a solid: outside the container (beyond
-        its walls, not its open faces' side) or inside a body at its current position."""
-        d = self.fluid()
+        its walls, not its open faces' side) or inside a body at its current position.
+        ``fluid``: the current ``fluid()`` arrays, if the caller has them already."""
+        d = fluid if fluid is not None else self.fluid()
         x = np.c_[d["x"], d["z"]]
         sc = self.scene
         bad = np.zeros(len(x), bool)
