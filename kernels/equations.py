@@ -4,23 +4,18 @@ Notation of the paper (Aristodemo, Meringolo, Veltri, eq. 1-9): i is the fluid
 particle being updated, j a neighbour within R, r_ji = r_j - r_i,
 u_ji = u_j - u_i, V_j = m_j / rho_j, and grad_i W_ij = F_ij r_ji with
 F_ij = 2 w_norm / h^2 exp(-|r_ji|^2 / h^2) > 0 for the Gaussian kernel
-(see ``smoothing``), so that r_ji . grad_i W_ij / |r_ji|^2 = F_ij exactly.
+(``smoothing.grad_w_factor``), so that r_ji . grad_i W_ij / |r_ji|^2 = F_ij exactly.
 """
 import warp as wp
 
 from .params import FluidParams
+from .smoothing import grad_w_factor  # noqa: F401  (F_ij, re-exported for the pair terms)
 
 
 @wp.func
 def state_equation(rho: float, prm: FluidParams) -> float:
     """Linear state equation p = c0^2 (rho - rho0) (paper eq. 1, third line) [Pa]."""
     return prm.c0 * prm.c0 * (rho - prm.rho0)
-
-
-@wp.func
-def grad_w_factor(r2: float, prm: FluidParams) -> float:
-    """F_ij with grad_i W_ij = F_ij r_ji; equals r_ji . grad_i W / |r_ji|^2 [1/m^4]."""
-    return 2.0 * prm.w_norm * prm.inv_h2 * wp.exp(-r2 * prm.inv_h2)
 
 
 @wp.func

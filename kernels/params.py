@@ -13,6 +13,7 @@ class FluidParams:
     inv_h2       1 / h^2                                             [1/m^2]
     w_norm       Gaussian normalisation 1/(pi h^2 (1 - 10 e^-9))     [1/m^2]
     w_shift      e^-9, the shift that makes W(R) = 0                 [-]
+    w_tail1..3   higher coefficients of the subtracted tail polynomial (0 by default) [-]
     rho0         reference density                                   [kg/m^3]
     c0           numerical sound speed                               [m/s]
     gravity      body force per unit mass (0, -g)                    [m/s^2]
@@ -32,6 +33,9 @@ class FluidParams:
     inv_h2: float
     w_norm: float
     w_shift: float
+    w_tail1: float
+    w_tail2: float
+    w_tail3: float
     rho0: float
     c0: float
     gravity: wp.vec2

@@ -11,11 +11,23 @@ from .params import FluidParams
 
 
 @wp.func
+def grad_w_factor(r2: float, prm: FluidParams) -> float:
+    """F_ij with grad_i W_ij = F_ij r_ji; equals r_ji . grad_i W / |r_ji|^2 [1/m^4].
+
+    With W = w_norm (exp(-s) - P(s)), s = r^2/h^2: F = 2 w_norm / h^2 (exp(-s) + P'(s)),
+    2 w_norm / h^2 exp(-s) for the shifted Gaussian (P' = 0).
+    """
+    s = r2 * prm.inv_h2
+    return 2.0 * prm.w_norm * prm.inv_h2 * (wp.exp(-s) + (prm.w_tail1 + s * (2.0 * prm.w_tail2 + 3.0 * s * prm.w_tail3)))
+
+
+@wp.func
 def kernel_w(r2: float, prm: FluidParams) -> float:
     """W(|r_ij|) from r2 = |r_ij|^2 [m^2]; returns [1/m^2]."""
     if r2 >= prm.r_cut2:
         return 0.0
-    return prm.w_norm * (wp.exp(-r2 * prm.inv_h2) - prm.w_shift)
+    s = r2 * prm.inv_h2
+    return prm.w_norm * (wp.exp(-s) - (prm.w_shift + s * (prm.w_tail1 + s * (prm.w_tail2 + s * prm.w_tail3))))
 
 
 @wp.func
@@ -27,4 +39,4 @@ def kernel_grad_w(r_ji: wp.vec2, r2: float, prm: FluidParams) -> wp.vec2:
     """
     if r2 >= prm.r_cut2:
         return wp.vec2(0.0, 0.0)
-    return r_ji * (2.0 * prm.w_norm * prm.inv_h2 * wp.exp(-r2 * prm.inv_h2))
+    return r_ji * grad_w_factor(r2, prm)

@@ -342,3 +342,54 @@ def test_grad_w_analytic(dx):
     assert np.all(np.abs(g - ref) <= 3e-6 * np.abs(ref) + 3e-7 * gmax)
     w_ref = w_reference(np.sqrt(r2), dx)
     assert np.all(np.abs(w - w_ref) <= 3e-6 * w_ref + 3e-8 * wn)
+
+
+# -- the kernel's tail (Numerics.kernel_tail_order, kernel_radius_over_h) ------------------
+@pytest.mark.parametrize("order,radius", [(0, 3.0), (1, 3.0), (3, 3.0), (1, 3.2), (2, 3.5)])
+def test_kernel_tail_vanishes_at_r_with_its_derivatives_and_integrates_to_one(order, radius):
+    """W = w_norm (exp(-s) - P(s)), s = r^2/h^2, P the Taylor polynomial of exp(-s) at (R/h)^2 to
+    ``order``: W and dW/dr vanish at R (dW/dr only from order 1), the disc integral is 1, and the
+    device's W and grad W equal the float64 formula to float32 accuracy. Order 0 at R = 3h is the
+    shifted Gaussian of DESIGN §1, w_norm = 1/(pi h^2 (1 - 10 e^-9)) to float32."""
+    num = Numerics(dx=0.01, c0=10.0, kernel_tail_order=order, kernel_radius_over_h=radius)
+    h, R = num.h, num.r_cut
+    if (order, radius) == (0, 3.0):
+        assert num.w_tail == (E9, 0.0, 0.0, 0.0)
+        assert np.float32(num.w_norm) == np.float32(1.0 / (math.pi * h * h * (1.0 - 10.0 * E9)))
+    t0, t1, t2, t3 = num.w_tail
+
+    def w64(r):
+        s = (r / h) ** 2
+        return num.w_norm * (np.exp(-s) - (t0 + s * (t1 + s * (t2 + s * t3))))
+
+    r = np.linspace(0.0, R, 400001)
+    assert abs(np.trapezoid(w64(r) * 2 * np.pi * r, r) - 1.0) < 1e-8
+    w_peak = num.w_norm
+    assert abs(w64(R)) < 1e-12 * w_peak
+    e = 1e-6 * h
+    slope = (w64(R) - w64(R - e)) / e  # dW/dr at R from inside
+    if order >= 1:
+        assert abs(slope) < 1e-6 * w_peak / h
+    else:
+        assert slope == pytest.approx(-2.0 * R / h**2 * w_peak * E9, rel=1e-4)
+    # the device (float32) against the formula, at points inside R
+    prm = num.kernel_params()
+    rr = np.linspace(0.0, 0.999 * R, 257)
+    r_ji = np.stack([rr * 0.6, rr * 0.8], axis=1).astype(np.float32)
+    w = wp.zeros(len(rr), dtype=float, device=DEVICE)
+    g = wp.zeros(len(rr), dtype=wp.vec2, device=DEVICE)
+    wp.launch(eval_w_grad, dim=len(rr), inputs=[wp.array(r_ji, dtype=wp.vec2, device=DEVICE), prm, w, g], device=DEVICE)
+    assert np.allclose(w.numpy(), w64(rr), rtol=0, atol=4e-7 * w_peak)
+    dwdr = (w64(rr + 1e-7 * h) - w64(rr - 1e-7 * h)) / (2e-7 * h)
+    g_ref = -dwdr[:, None] * np.stack([np.full_like(rr, 0.6), np.full_like(rr, 0.8)], axis=1)  # grad_i = -dW/dr r_ji/r
+    assert np.allclose(g.numpy(), g_ref, rtol=0, atol=2e-6 * w_peak / h)
+    assert np.allclose(num.kernel_w(rr**2), np.where(rr**2 < num.r_cut2_pairs, w64(rr), 0.0), rtol=0, atol=1e-15 * w_peak)
+
+
+def test_kernel_tail_rejects_bad_values():
+    from wsph.errors import InputError
+
+    for bad in ({"kernel_tail_order": 4}, {"kernel_tail_order": 1.5}, {"kernel_tail_order": True},
+                {"kernel_radius_over_h": 2.0}, {"kernel_radius_over_h": float("nan")}):
+        with pytest.raises(InputError):
+            Numerics(dx=0.01, **bad)

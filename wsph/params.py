@@ -16,8 +16,19 @@ from .errors import InputError
 
 DIFFUSION_FORMS = ("none", "mc", "delta", "hybrid")
 
-#: the exponent shift of the kernel: W is cut at R = 3h, exp(-(R/h)^2) = e^-9.
-_W_SHIFT = math.exp(-9.0)
+
+def kernel_tail(radius_over_h: float, order: int) -> tuple:
+    """Coefficients (t0, t1, t2, t3) of the polynomial P(s) = t0 + t1 s + t2 s^2 + t3 s^3,
+    s = (r/h)^2, that the kernel subtracts from exp(-s): P is the Taylor polynomial of exp(-s)
+    at s0 = (R/h)^2 to ``order``, so that W and its first ``order`` derivatives vanish at R.
+    order 0: P = exp(-s0), the shifted Gaussian of DESIGN §1."""
+    s0 = radius_over_h**2
+    e = math.exp(-s0)
+    t = [0.0, 0.0, 0.0, 0.0]
+    for k in range(order + 1):  # (-1)^k e / k! (s - s0)^k, expanded in powers of s
+        for m in range(k + 1):
+            t[m] += (-1) ** k * e / math.factorial(k) * math.comb(k, m) * (-s0) ** (k - m)
+    return tuple(t)
 
 
 @dataclass(frozen=True)
@@ -41,6 +52,9 @@ class Numerics:
     cfl_force       C_f: dt <= C_f sqrt(h / |a|max)
     skin_over_dx    neighbour-grid skin / dx; the grid is built once per step
     dt_max          upper bound on dt [s]
+    kernel_radius_over_h  R / h, the kernel's cut radius (DESIGN §1: 3)
+    kernel_tail_order     how many derivatives of W vanish at R besides W itself (0: the
+                    shifted Gaussian of DESIGN §1; up to 3; docs/open/still-tank-drift.md)
     keep_out        after each step, put a fluid particle found inside a static body back on the
                     body's nearest face, its velocity into the body removed (counted in
                     log.jsonl). Not in the paper; off by default (docs/design-notes.md)
@@ -64,6 +78,8 @@ class Numerics:
     skin_over_dx: float = 0.25
     dt_max: float = math.inf
     keep_out: bool = False
+    kernel_radius_over_h: float = 3.0
+    kernel_tail_order: int = 0
 
     def __post_init__(self):
         def positive(name):
@@ -81,6 +97,10 @@ class Numerics:
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise InputError(f"numerics: {name} must be a number >= 0, got {v!r}")
+        if not (isinstance(self.kernel_radius_over_h, (int, float)) and 2.5 <= self.kernel_radius_over_h <= 4.0):
+            raise InputError(f"numerics: kernel_radius_over_h must be within [2.5, 4], got {self.kernel_radius_over_h!r}")
+        if self.kernel_tail_order not in (0, 1, 2, 3) or isinstance(self.kernel_tail_order, bool):
+            raise InputError(f"numerics: kernel_tail_order must be 0, 1, 2 or 3, got {self.kernel_tail_order!r}")
         if not isinstance(self.keep_out, bool):
             raise InputError(f"numerics: keep_out must be True or False, got {self.keep_out!r}")
         if self.diffusion not in DIFFUSION_FORMS:
@@ -96,8 +116,8 @@ class Numerics:
 
     @property
     def r_cut(self) -> float:
-        """Kernel radius R = 3h [m]."""
-        return 3.0 * self.h
+        """Kernel radius R = 3h [m] (kernel_radius_over_h h)."""
+        return self.kernel_radius_over_h * self.h
 
     @property
     def r_cut2_pairs(self) -> float:
@@ -107,14 +127,29 @@ class Numerics:
         return self.r_cut**2 * (1.0 - 1e-4)
 
     @property
+    def w_tail(self) -> tuple:
+        """(t0, t1, t2, t3) of ``kernel_tail``; (e^-9, 0, 0, 0) by default [-]."""
+        return kernel_tail(self.kernel_radius_over_h, self.kernel_tail_order)
+
+    @property
     def w_shift(self) -> float:
-        """e^-9: the shift that makes W(R) = 0 [-]."""
-        return _W_SHIFT
+        """t0: e^-9 by default, the shift that makes W(R) = 0 [-]."""
+        return self.w_tail[0]
 
     @property
     def w_norm(self) -> float:
-        """1 / (pi h^2 (1 - 10 e^-9)): the cut, shifted Gaussian integrates to 1 [1/m^2]."""
-        return 1.0 / (math.pi * self.h**2 * (1.0 - 10.0 * _W_SHIFT))
+        """1 / (pi h^2 (1 - e^-s0 - int_0^s0 P ds)): W integrates to 1 over the disc [1/m^2];
+        1 / (pi h^2 (1 - 10 e^-9)) by default."""
+        s0 = self.kernel_radius_over_h**2
+        t = self.w_tail
+        return 1.0 / (math.pi * self.h**2 * (1.0 - math.exp(-s0) - sum(c * s0 ** (k + 1) / (k + 1) for k, c in enumerate(t))))
+
+    def kernel_w(self, r2):
+        """W(r) from r2 = r^2 in float64 numpy (the host copy of ``kernels.smoothing.kernel_w``)."""
+        s = np.asarray(r2, dtype=np.float64) / self.h**2
+        t0, t1, t2, t3 = self.w_tail
+        w = self.w_norm * (np.exp(-s) - (t0 + s * (t1 + s * (t2 + s * t3))))
+        return np.where(np.asarray(r2) < self.r_cut2_pairs, w, 0.0)
 
     def with_sound_speed(self, depth: float, u_max: float = 0.0) -> "Numerics":
         """Resolve c0 = 10 max(sqrt(g depth), u_max) unless it was given."""
@@ -142,7 +177,7 @@ class Numerics:
         prm.r_search = self.r_cut + self.skin_over_dx * self.dx
         prm.inv_h2 = 1.0 / h**2
         prm.w_norm = self.w_norm
-        prm.w_shift = self.w_shift
+        prm.w_shift, prm.w_tail1, prm.w_tail2, prm.w_tail3 = self.w_tail
         prm.rho0 = self.rho0
         prm.c0 = self.c0
         prm.gravity = (0.0, -self.gravity)

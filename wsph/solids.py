@@ -253,7 +253,7 @@ def full_node_weights(container, bodies, node, sector, sector_body, numerics, or
     node (S, 2), sector (S,), sector_body (S,); empty slots (sector -2) get 0. Vectorised over
     ``chunk`` slots at a time."""
     dx, h = numerics.dx, numerics.h
-    r2max, w_norm, shift = numerics.r_cut2_pairs, numerics.w_norm, numerics.w_shift
+    r2max = numerics.r_cut2_pairs
     m = int(math.ceil(numerics.r_cut / dx)) + 1
     off = np.stack(np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1), indexing="ij"), -1).reshape(-1, 2)
     org = np.asarray(origin, dtype=np.float64)
@@ -278,7 +278,7 @@ def full_node_weights(container, bodies, node, sector, sector_body, numerics, or
             if mine.any():
                 best = np.argmax(sg, axis=1).reshape(ok.shape)
                 ok[mine] &= best[mine] == sector[sl][mine, None]
-        out[sl] = np.sum(np.where(ok, w_norm * (np.exp(-r2 / h**2) - shift), 0.0), axis=1) * dx**2
+        out[sl] = np.sum(np.where(ok, numerics.kernel_w(r2), 0.0), axis=1) * dx**2
     return out
 
 
