@@ -19,7 +19,8 @@ import time
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, ROOT)
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
 
 
 def run_variant(dx, order, radius, device, t_end, diffusion, every=None):
