@@ -1,7 +1,8 @@
 """The still tank at one resolution for several kernel tails (docs/open/still-tank-drift.md).
 
     python tools/still_tank_kernels.py [--dx 0.005] [--device cuda] [--t-end 3.5]
-        [--variants 0@3,3@3,1@3.2] [--diffusion hybrid] [--out results.json]
+        [--variants 0@3,3@3,1@3.2] [--diffusion hybrid] [--length 0.5] [--set alpha=0.05]
+        [--every 0.25] [--out results.json]
 
 A variant ``n@r`` is ``Numerics(kernel_tail_order=n, kernel_radius_over_h=r)``: W and its
 first n derivatives vanish at R = r h. Per variant it prints the bottom probe's error against
@@ -23,15 +24,15 @@ sys.path.insert(0, os.path.join(ROOT, "tools"))
 import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
 
 
-def run_variant(dx, order, radius, device, t_end, diffusion, every=None):
+def run_variant(dx, order, radius, device, t_end, diffusion, every=None, length=0.5, sets=None):
     import warp as wp
 
     import wsph
     from wsph.simulation import Simulation
 
-    H, L, g = 0.3, 0.5, 9.81
-    sc = wsph.load_scene(os.path.join(ROOT, "scenes", "still_tank.py"), dx=dx, diffusion=diffusion, t_end=t_end)
-    sc.set_numerics(kernel_tail_order=order, kernel_radius_over_h=radius)
+    H, L, g = 0.3, length, 9.81
+    sc = wsph.load_scene(os.path.join(ROOT, "scenes", "still_tank.py"), dx=dx, L=L, diffusion=diffusion, t_end=t_end)
+    sc.set_numerics(kernel_tail_order=order, kernel_radius_over_h=radius, **(sets or {}))
     sim = Simulation(sc, device=device)
     d0 = sim.fluid()
     z0, x0 = d0["z"].copy(), d0["x"].copy()
@@ -42,10 +43,14 @@ def run_variant(dx, order, radius, device, t_end, diffusion, every=None):
     t_marks = np.arange(every, t_end + 1e-9, every) if every else [t_end]
     for t in t_marks:
         sim.run(t_end=float(min(t, t_end)), progress=False)
-        dz = np.abs(sim.fluid()["z"] - z0) / dx
-        history.append((float(t), float(dz.max())))
+        d = sim.fluid()
+        dz = np.abs(d["z"] - z0) / dx
+        k = int(np.argmax(dz))
+        speed = float(np.hypot(d["u"], d["w"]).max())
+        history.append((float(t), float(dz.max()), int(rows[k]), int(cols[k]), speed))
         if every:
-            print(f"  {order}@{radius} t = {t:.2f} s: max|dz| {dz.max():.3f} dx", flush=True)
+            print(f"  {order}@{radius} t = {t:.2f} s: max|dz| {dz.max():.3f} dx (row {rows[k]}, column {cols[k]}), "
+                  f"max speed {speed:.2e} m/s", flush=True)
     wall = time.time() - wall
     d = sim.fluid()
     dz = (d["z"] - z0) / dx
@@ -73,12 +78,16 @@ def main(argv=None):
     p.add_argument("--variants", default="0@3,3@3,1@3.2")
     p.add_argument("--diffusion", default="hybrid")
     p.add_argument("--every", type=float, default=None)
+    p.add_argument("--length", type=float, default=0.5, help="tank length L [m]")
+    p.add_argument("--set", action="append", default=[], help="NAME=VALUE, a Numerics override (float)")
     p.add_argument("--out", default=None)
     a = p.parse_args(argv)
     res = []
     for v in a.variants.split(","):
         n, r = v.split("@")
-        res.append(run_variant(a.dx, int(n), float(r), a.device, a.t_end, a.diffusion, a.every))
+        sets = {k: float(v) for k, v in (kv.split("=") for kv in a.set)}
+        res.append(run_variant(a.dx, int(n), float(r), a.device, a.t_end, a.diffusion, a.every, a.length, sets))
+        res[-1].update(length=a.length, sets=sets)
         r_ = res[-1]
         print(f"tail {n} at R = {r} h: bottom {r_['p_bottom_error'] * 100:+.3f} %, max|dz| {r_['max_abs_dz_over_dx']:.3f} dx "
               f"(row {r_['max_row']}, column {r_['max_col_from_wall']} from the wall), row means "
