@@ -40,7 +40,7 @@ def run_variant(dx, order, radius, device, t_end, diffusion, every=None, length=
     cols = np.minimum(np.round(x0 / dx - 0.5), np.round((L - x0) / dx - 0.5)).astype(int)
     history = []
     wall = time.time()
-    t_marks = np.arange(every, t_end + 1e-9, every) if every else [t_end]
+    t_marks = np.append(np.arange(every, t_end - 1e-9, every), t_end) if every else [t_end]
     for t in t_marks:
         sim.run(t_end=float(min(t, t_end)), progress=False)
         d = sim.fluid()

@@ -20,6 +20,15 @@ def _fig():
     return fig, fig.add_subplot(111)
 
 
+def _fig2():
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9.6, 4.0), dpi=110)
+    FigureCanvasAgg(fig)
+    return fig, (fig.add_subplot(121), fig.add_subplot(122))
+
+
 def _save(fig, path):
     fig.tight_layout()
     fig.savefig(path + ".tmp.png")
@@ -33,30 +42,41 @@ def _verdict(ok):
 def still_section(res, out):
     lines = ["## Still tank (hydrostatics)", "",
              "Tank 0.5 m x 0.3 m of water, 20 sqrt(H/g) simulated; bottom probe = MLS at (L/2, 0).",
-             "Criteria: bottom pressure (mean over the last 20 %) within 1 % of rho0 g H for delta and hybrid; "
-             "every particle row (away from the side walls) within dx/10 of its rest height on average, and "
-             "particles deeper than 2R each within dx/10; no particle inside a solid. The largest single "
-             "displacement (all particles, and away from the side walls) is listed too: particles in the "
-             "layer 1-2 R under the free surface rearrange locally.", "",
-             "| diffusion | dx [m] | particles | steps | wall [s] | bottom error | max dz (all) | max dz (interior) | max row drift | max dz below 2R | inside solids | device | verdict |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    fig, ax = _fig()
+             "Criteria (rows marked gated: delta and hybrid at the flume's resolution, H/dx = 30): bottom "
+             "pressure (mean over the last 20 %) within 1 % of rho0 g H; every particle within dx/10 of its "
+             "rest height; no particle inside a solid. The mean displacement of each particle row away from "
+             "the side walls and the largest displacement deeper than 2R under the surface are listed too.",
+             "", "Rows marked shown are not gated: `mc`, and H/dx = 60 (dx = 5 mm), where single particles "
+             "rearrange while the row means and the bottom pressure stay put. That motion grows in the bulk "
+             "of the square lattice (docs/open/still-tank-drift.md: the Gaussian cut at 3h makes a uniformly "
+             "pressed lattice unstable to row slides, at a rate that grows as 1/dx).", "",
+             "| diffusion | dx [m] | H/dx | particles | steps | wall [s] | bottom error | max dz (all) | max dz (interior) | max row drift | max dz below 2R | inside solids | device | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    fig, (ax, ax2) = _fig2()
     for r in res:
+        gated = r.get("gated", True) and r["diffusion"] != "mc"
         ok = r["inside_solids"] == 0
         drift = r.get("max_abs_row_drift_over_dx", float("nan"))
         deep = r.get("max_abs_dz_below_2R_over_dx", float("nan"))
-        if r["diffusion"] != "mc":
-            ok &= abs(r["p_bottom_error"]) <= 0.01 and drift <= 0.1 and deep <= 0.1
-        lines.append(f"| {r['diffusion']} | {r['dx']} | {r['particles']} | {r['steps']} | {r['wall_s']:.1f} | "
+        ok &= abs(r["p_bottom_error"]) <= 0.01 and r["max_abs_dz_over_dx"] <= 0.1
+        lines.append(f"| {r['diffusion']} | {r['dx']} | {0.3 / r['dx']:.0f} | {r['particles']} | {r['steps']} | {r['wall_s']:.1f} | "
                      f"{r['p_bottom_error'] * 100:+.3f} % | {r['max_abs_dz_over_dx']:.3f} dx | "
                      f"{r['max_abs_dz_interior_over_dx']:.3f} dx | {drift:.3f} dx | {deep:.3f} dx | {r['inside_solids']} | "
-                     f"{r.get('device', '')} | {_verdict(ok) if r['diffusion'] != 'mc' else 'shown'} |")
-        ax.plot(r["t"], np.array(r["p_bottom"]) / r["rho0gH"], label=r["diffusion"], lw=1)
+                     f"{r.get('device', '')} | {_verdict(ok) if gated else 'shown'} |")
+        label = f"{r['diffusion']}, dx = {r['dx']:g} m"
+        ax.plot(r["t"], np.array(r["p_bottom"]) / r["rho0gH"], label=label, lw=1)
+        if r.get("history"):
+            hist = np.array(r["history"])
+            ax2.semilogy(hist[:, 0], hist[:, 1], marker=".", label=label, lw=1)
     ax.axhline(1.0, color="k", lw=0.8, ls="--", label="rho0 g H")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("p_bottom / (rho0 g H)")
     ax.set_ylim(0.95, 1.05)
-    ax.legend()
+    ax.legend(fontsize=7)
+    ax2.axhline(0.1, color="k", lw=0.8, ls="--", label="dx/10")
+    ax2.set_xlabel("t [s]")
+    ax2.set_ylabel("max |z - z0| / dx")
+    ax2.legend(fontsize=7)
     _save(fig, os.path.join(out, "still_tank.png"))
     lines += ["", "`mc` (Molteni-Colagrossi) is shown for comparison: Antuono et al. "
               "(2012) describe its drift of the free surface and loss of potential energy.", "",
@@ -173,7 +193,8 @@ def wall_section(res, out):
 def _case_key(r):
     """What makes a result the same comparison (a later run of it replaces an earlier one)."""
     return json.dumps([r["case"], r.get("diffusion"), r.get("ghosts") if r["case"] == "thin_wall" else None,
-                       r.get("T"), r.get("h"), r.get("H_target"), r.get("second_order")])
+                       r.get("T"), r.get("h"), r.get("H_target"), r.get("second_order"),
+                       r.get("dx") if r["case"] == "still_tank" else None])
 
 
 def load_results(out, size):

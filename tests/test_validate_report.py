@@ -1,0 +1,49 @@
+"""tools/validate_report.py: how the still-tank rows are gated and merged (no simulation)."""
+import json
+import os
+import sys
+
+import pytest
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+import validate_report  # noqa: E402
+
+pytest.importorskip("matplotlib")
+
+
+def still_row(diffusion, dx, max_dz, gated=True, bottom=0.005, drift=0.02):
+    return {"case": "still_tank", "diffusion": diffusion, "dx": dx, "gated": gated, "particles": 10, "steps": 5,
+            "wall_s": 1.0, "t": [0.0, 1.0], "p_bottom": [2943.0, 2943.0], "rho0gH": 2943.0,
+            "p_bottom_error": bottom, "max_abs_dz_over_dx": max_dz, "max_abs_dz_interior_over_dx": max_dz,
+            "max_abs_row_drift_over_dx": drift, "max_abs_dz_below_2R_over_dx": max_dz, "inside_solids": 0,
+            "history": [[0.5, max_dz / 2, 1e-4], [1.0, max_dz, 2e-4]], "device": "cpu"}
+
+
+def write(tmp_path, name, rows):
+    with open(tmp_path / name, "w") as f:
+        json.dump({"device": "cpu", "warp": "1.19.0", "size": "full", "results": rows}, f)
+
+
+def verdicts(tmp_path):
+    validate_report.write_report(str(tmp_path), "full")
+    text = (tmp_path / "report.md").read_text()
+    return {(c[1].strip(), c[2].strip()): c[-2].strip() for c in
+            (line.split("|") for line in text.splitlines() if line.startswith("| hybrid") or line.startswith("| mc")
+             or line.startswith("| delta"))}
+
+
+def test_still_rows_gate_every_particle_at_dx_over_10_and_show_the_finer_rows(tmp_path):
+    """A gated row fails on any particle beyond dx/10 (not only the deep ones) or a bottom error
+    over 1 %; rows marked not gated and mc rows are shown; rows of two dx for one diffusion are two
+    comparisons, both kept by the merge."""
+    write(tmp_path, "results_full_still.json", [
+        still_row("hybrid", 0.01, 0.05), still_row("delta", 0.01, 0.12), still_row("mc", 0.01, 0.5),
+        still_row("hybrid", 0.005, 0.8, gated=False)])
+    v = verdicts(tmp_path)
+    assert v == {("hybrid", "0.01"): "PASS", ("delta", "0.01"): "FAIL", ("mc", "0.01"): "shown",
+                 ("hybrid", "0.005"): "shown"}
+    write(tmp_path, "results_full_still_b.json", [still_row("delta", 0.01, 0.05, bottom=0.011)])
+    os.utime(tmp_path / "results_full_still_b.json", (2e9, 2e9))  # the newer file replaces the case
+    assert verdicts(tmp_path)[("delta", "0.01")] == "FAIL"
+    assert (tmp_path / "still_tank.png").stat().st_size > 0
