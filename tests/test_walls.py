@@ -137,9 +137,9 @@ def test_still_tank_hydrostatic(diffusion):
     = 1 % at the bed, so the exact bottom pressure is rho0 c0^2 (exp(g H/c0^2) - 1), 0.5 %
     above rho0 g H; the remaining error is the free surface's kernel truncation.
     delta and hybrid: every particle row (away from the side walls) keeps its rest height
-    within dx/10 on average and no particle moves more than dx/4 (at dx = H/15 the
-    lattice under the free surface rearranges locally by ~0.2 dx; full resolution in
-    make validate). mc shows the Molteni-Colagrossi drift (Antuono et al. 2012): its top
+    within dx/10 on average and every particle stays within dx/10 of its rest height (the
+    issue's criterion; measured 0.062 dx on the CPU; make validate checks it at H/dx = 30,
+    docs/open/still-tank-drift.md gives what happens at H/dx = 60). mc shows the Molteni-Colagrossi drift (Antuono et al. 2012): its top
     row rises by more than dx/10. No particle enters a wall.
     """
     H, dx = 0.3, 0.02
@@ -158,8 +158,7 @@ def test_still_tank_hydrostatic(diffusion):
         assert drift[-1] > 0.1  # the top row rises
         return
     assert np.abs(drift).max() < 0.1
-    interior = (d["x"] > 4 * dx) & (d["x"] < 0.5 - 4 * dx)
-    assert np.abs(d["z"] - z0)[interior].max() < 0.25 * dx
+    assert np.abs(d["z"] - z0).max() < 0.1 * dx
     assert np.hypot(d["u"], d["w"]).max() < 0.01 * math.sqrt(G * H)
     assert sim.particles_inside_solids() == 0
     eta = sim.probes()["gauges"]["eta_mid"][late]

@@ -1,12 +1,19 @@
 """The row-slide stiffness of the still tank's square lattice (docs/open/still-tank-drift.md).
 
     python tools/lattice_stiffness.py [--dx 0.005] [--rows 0,10,40] [--device cpu]
+    python tools/lattice_stiffness.py --modes [--tails 0,1,2,3] [--radii 3,3.1,3.2,3.25,3.3,3.5]
 
 1. Lattice sum (numpy): a row of particles displaced by delta along x, relative to the rows above
    and below, feels -(2 p / rho) d/d(delta) sum_j W V_j, i.e. a stiffness kappa = (2 p / rho) S''
    with S'' = sum over the lattice sites off the row of d^2 W / dx^2. For a kernel whose lattice sum
    is translation invariant S'' = 0; the Gaussian cut at R = 3h (h = 4/3 dx) gives S'' dx^2 =
    -1.46e-3 (a negative stiffness: the slide grows), the uncut Gaussian -1.1e-6.
+   ``--modes``: every Bloch mode of the infinite square lattice at uniform pressure p, for the
+   kernel tails of ``Numerics.kernel_tail_order`` / ``kernel_radius_over_h``: the restoring matrix
+   sum_j H_W(r_j) (1 - cos k.r_j) V + beta V^2 G G^T (H_W the Hessian of W, G = sum_j grad W
+   sin(k.r_j), the continuity-pressure coupling, beta = rho c0^2 / (2 p) = 50 at the bed of a
+   tank with c0 = 10 sqrt(g H)); its most negative eigenvalue over the Brillouin zone, in the
+   units of S'' dx^2 ("stable": none below 0). No solver involved.
 2. The solver (static, u = 0, densities as built): each listed row of the still tank is shifted by
    0.01, 0.05 and 0.1 dx and the change of its mean du/dt over the columns 8 dx or more from the
    side walls is printed with kappa = (du/dt) / shift [1/s^2] and the prediction of 1. from the
@@ -42,12 +49,58 @@ def lattice_s2(cut=True, h_over_dx=4.0 / 3.0):
     return float(np.sum((w(sites + ex) - 2.0 * w(sites) + w(sites - ex)) / e**2))
 
 
+def worst_mode(order, radius, beta=50.0, m=10, nk=41, h_over_dx=4.0 / 3.0):
+    """(most negative eigenvalue, (k_x, k_z) dx / pi) of the square lattice's restoring matrix for
+    the kernel tail (order, R/h); eigenvalue 0.0 and None when every sampled mode is stable."""
+    from wsph.params import Numerics
+
+    num = Numerics(dx=1.0, h_over_dx=h_over_dx, kernel_tail_order=order, kernel_radius_over_h=radius)
+    i, j = np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1), indexing="ij")
+    keep = (i != 0) | (j != 0)
+    x, z = i[keep].astype(float), j[keep].astype(float)
+    e = 1e-4
+
+    def w(a, b):
+        return num.kernel_w(a * a + b * b)
+
+    hxx = (w(x + e, z) - 2 * w(x, z) + w(x - e, z)) / e**2
+    hzz = (w(x, z + e) - 2 * w(x, z) + w(x, z - e)) / e**2
+    hxz = (w(x + e, z + e) - w(x + e, z - e) - w(x - e, z + e) + w(x - e, z - e)) / (4 * e * e)
+    gx, gz = -(w(x + e, z) - w(x - e, z)) / (2 * e), -(w(x, z + e) - w(x, z - e)) / (2 * e)
+    worst, where = 0.0, None
+    for kx in np.linspace(-np.pi, np.pi, nk):
+        for kz in np.linspace(-np.pi, np.pi, nk):
+            if kx == 0 and kz == 0:
+                continue
+            ph = kx * x + kz * z
+            c, sn = 1 - np.cos(ph), np.sin(ph)
+            mat = np.array([[np.sum(hxx * c), np.sum(hxz * c)], [np.sum(hxz * c), np.sum(hzz * c)]])
+            g = np.array([np.sum(gx * sn), np.sum(gz * sn)])
+            lam = np.linalg.eigvalsh(mat + beta * np.outer(g, g))[0]
+            if lam < worst:
+                worst, where = float(lam), (round(kx / np.pi, 3), round(kz / np.pi, 3))
+    return worst, where
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--modes", action="store_true", help="the Bloch-mode table for kernel tails (no solver)")
+    p.add_argument("--tails", default="0,1,2,3")
+    p.add_argument("--radii", default="3,3.1,3.2,3.25,3.3,3.5")
     p.add_argument("--dx", type=float, default=0.005)
     p.add_argument("--rows", default="0,10,40")
     p.add_argument("--device", default="cpu")
     a = p.parse_args(argv)
+    if a.modes:
+        radii = [float(r) for r in a.radii.split(",")]
+        print("tail order | " + " | ".join(f"R = {r:g} h" for r in radii))
+        for n in (int(v) for v in a.tails.split(",")):
+            cells = []
+            for r in radii:
+                lam, k = worst_mode(n, r)
+                cells.append("stable" if lam == 0.0 else f"{lam:+.1e} at k dx/pi = {k}")
+            print(f"{n} | " + " | ".join(cells), flush=True)
+        return
     s_cut, s_full = lattice_s2(True), lattice_s2(False)
     print(f"lattice sum S'' dx^2: Gaussian cut at 3h {s_cut:+.4e}, uncut {s_full:+.4e}")
 

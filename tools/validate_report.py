@@ -46,10 +46,11 @@ def still_section(res, out):
              "pressure (mean over the last 20 %) within 1 % of rho0 g H; every particle within dx/10 of its "
              "rest height; no particle inside a solid. The mean displacement of each particle row away from "
              "the side walls and the largest displacement deeper than 2R under the surface are listed too.",
-             "", "Rows marked shown are not gated: `mc`, and H/dx = 60 (dx = 5 mm), where single particles "
-             "rearrange while the row means and the bottom pressure stay put. That motion grows in the bulk "
-             "of the square lattice (docs/open/still-tank-drift.md: the Gaussian cut at 3h makes a uniformly "
-             "pressed lattice unstable to row slides, at a rate that grows as 1/dx).", "",
+             "", "Rows marked shown are not gated: `mc`, and H/dx = 60 (dx = 5 mm). There the particles "
+             "keep still for about a second, then single particles rearrange by up to 0.8 dx within a "
+             "quarter of a second while the row means and the bottom pressure stay put: an instability of "
+             "the square lattice under pressure, whose onset comes earlier the finer dx is "
+             "(docs/open/still-tank-drift.md). The right-hand plot shows when.", "",
              "| diffusion | dx [m] | H/dx | particles | steps | wall [s] | bottom error | max dz (all) | max dz (interior) | max row drift | max dz below 2R | inside solids | device | verdict |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     fig, (ax, ax2) = _fig2()
