@@ -252,7 +252,7 @@ def full_node_weights(container, bodies, node, sector, sector_body, numerics, or
     a point with a full disc; about (1 + erf(d/h)) / 2 for a point d from a flat wall (1/2 on it).
     node (S, 2), sector (S,), sector_body (S,); empty slots (sector -2) get 0. Vectorised over
     ``chunk`` slots at a time."""
-    dx, h = numerics.dx, numerics.h
+    dx = numerics.dx
     r2max = numerics.r_cut2_pairs
     m = int(math.ceil(numerics.r_cut / dx)) + 1
     off = np.stack(np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1), indexing="ij"), -1).reshape(-1, 2)
