@@ -19,8 +19,10 @@ demo: $(STAMP)
 	@echo "demo outputs in $(CURDIR)/runs/demo: vtk/particles.pvd (ParaView), particles.usd (Omniverse),"
 	@echo "  figures/*.png, probes/gauges.csv (surface elevation), log.jsonl, config.json"
 
+# two pytest workers: Warp runs a CPU kernel on one core, CI has two (TEST_WORKERS=0: one process)
+TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q $(if $(filter 0,$(TEST_WORKERS)),,-n $(TEST_WORKERS))
 
 # full resolution: minutes on a GPU, hours on a CPU (DEVICE=cuda|cpu, default: cuda when present)
 validate: $(STAMP)

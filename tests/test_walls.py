@@ -137,16 +137,20 @@ def test_still_tank_hydrostatic(diffusion):
     = 1 % at the bed, so the exact bottom pressure is rho0 c0^2 (exp(g H/c0^2) - 1), 0.5 %
     above rho0 g H; the remaining error is the free surface's kernel truncation.
     delta and hybrid: every particle row (away from the side walls) keeps its rest height
-    within dx/10 on average and every particle stays within dx/10 of its rest height (the
-    issue's criterion; measured 0.062 dx on the CPU; make validate checks it at H/dx = 30,
-    docs/open/still-tank-drift.md gives what happens at H/dx = 60). mc shows the Molteni-Colagrossi drift (Antuono et al. 2012): its top
-    row rises by more than dx/10. No particle enters a wall.
+    within dx/10 on average and every particle, the side-wall columns and the free-surface rows
+    included, stays within dx/10 of its rest position (the issue's criterion, here on x and z;
+    measured 0.062 dx in z on the CPU; make validate checks it at H/dx = 30,
+    docs/open/still-tank-drift.md gives what happens at H/dx = 60). This needs the dry ghosts
+    above the surface to mirror no water, and a ghost pair's diffusive term to see only the
+    hydrostatic state (zero for the delta-SPH branch). mc shows the Molteni-Colagrossi drift
+    (Antuono et al. 2012): its top row rises by more than dx/10. No particle enters a wall.
     """
     H, dx = 0.3, 0.02
     sc = wsph.load_scene(os.path.join(SCENES, "still_tank.py"), dx=dx, diffusion=diffusion,
                          t_end=round(20 * math.sqrt(H / G), 3), output_every=0.5)
     sim = Simulation(sc, device="cpu")
-    z0 = sim.fluid()["z"].copy()
+    d0 = sim.fluid()
+    z0 = d0["z"].copy()
     sim.run(progress=False)
     pr = sim.probes()["pressure"]
     late = pr["t"] >= 0.8 * pr["t"][-1]
@@ -154,11 +158,12 @@ def test_still_tank_hydrostatic(diffusion):
     assert abs(p_bottom / (1000 * G * H) - 1) < 0.01
     d = sim.fluid()
     drift = row_drift(z0, d["z"], d["x"], dx)
+    x0 = d0["x"]
     if diffusion == "mc":
         assert drift[-1] > 0.1  # the top row rises
         return
     assert np.abs(drift).max() < 0.1
-    assert np.abs(d["z"] - z0).max() < 0.1 * dx
+    assert np.hypot(d["x"] - x0, d["z"] - z0).max() < 0.1 * dx
     assert np.hypot(d["u"], d["w"]).max() < 0.01 * math.sqrt(G * H)
     assert sim.particles_inside_solids() == 0
     eta = sim.probes()["gauges"]["eta_mid"][late]
@@ -186,21 +191,6 @@ def test_ghosts_above_the_free_surface_are_dry_at_rest():
     assert np.abs(w[~above] - 1.0).max() < 1e-6
     assert full.max() == pytest.approx(1.0, abs=1e-5)
     assert full.min() == pytest.approx(0.5065, abs=1e-3)  # the corner node dx/2 from two walls
-
-
-def test_still_tank_every_particle_within_a_tenth_of_dx():
-    """Hybrid diffusion, dx = H/15, 20 sqrt(H/g): every particle, the side-wall columns and the
-    free-surface rows included, stays within dx/10 of its rest position (the dry ghosts above
-    the surface mirror no water; a ghost pair's diffusive term sees only the hydrostatic state,
-    zero for the delta-SPH branch)."""
-    H, dx = 0.3, 0.02
-    sc = wsph.load_scene(os.path.join(SCENES, "still_tank.py"), dx=dx, diffusion="hybrid",
-                         t_end=round(20 * math.sqrt(H / G), 3), output_every=0.5)
-    sim = Simulation(sc, device="cpu")
-    d0 = sim.fluid()
-    sim.run(progress=False)
-    d = sim.fluid()
-    assert np.hypot(d["x"] - d0["x"], d["z"] - d0["z"]).max() < 0.1 * dx
 
 
 @pytest.mark.parametrize("ghosts, thickness", [("auto", 4), ("classical", 10)])
