@@ -9,7 +9,6 @@ F_ij = 2 w_norm / h^2 exp(-|r_ji|^2 / h^2) > 0 for the Gaussian kernel
 import warp as wp
 
 from .params import FluidParams
-from .smoothing import grad_w_factor  # noqa: F401  (F_ij, re-exported for the pair terms)
 
 
 @wp.func

@@ -30,7 +30,6 @@ from .equations import (
     beta_hybrid,
     density_jump,
     diffusion_term,
-    grad_w_factor,
     pressure_force,
     psi_delta_sph,
     psi_hybrid,
@@ -45,7 +44,7 @@ from .equations import (
 from .cells import CellGrid, GhostCells, ghost_row_span, row_span
 from .ghosts import MODE_HIDDEN, NODE_SLOTS, Ghosts, Solids, ghost_slot_for
 from .params import FluidParams
-from .smoothing import kernel_w
+from .smoothing import grad_w_factor, kernel_w
 
 DIFFUSION_FORMS = ("none", "mc", "delta", "hybrid")
 

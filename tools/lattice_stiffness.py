@@ -27,22 +27,21 @@ import sys
 import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, ROOT)
+sys.path.insert(0, os.path.join(ROOT, "tools"))
+import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
 
 
 def lattice_s2(cut=True, h_over_dx=4.0 / 3.0):
     """S'' dx^2 of the normalised Gaussian (cut and shifted at R = 3h, or not) on the unit lattice."""
-    h = h_over_dx
-    r_cut2 = (3.0 * h) ** 2 * (1.0 - 1e-4)
-    shift = math.exp(-9.0) if cut else 0.0
-    norm = 1.0 / (math.pi * h * h * ((1.0 - 10.0 * math.exp(-9.0)) if cut else 1.0))
+    from wsph.params import Numerics
+
+    num = Numerics(dx=1.0, h_over_dx=h_over_dx)
     m = 8
     sites = np.array([(i, j) for i in range(-m, m + 1) for j in range(-m, m + 1) if j != 0], dtype=float)
 
     def w(p):
         r2 = np.sum(p * p, axis=-1)
-        val = norm * (np.exp(-r2 / h**2) - shift)
-        return np.where(r2 < r_cut2, val, 0.0) if cut else val
+        return num.kernel_w(r2) if cut else np.exp(-r2 / num.h**2) / (math.pi * num.h**2)
 
     e = 1e-3
     ex = np.array([e, 0.0])

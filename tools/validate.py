@@ -48,38 +48,48 @@ SIZES = {
 
 
 # -- still tank ------------------------------------------------------------------------------
-def still_tank(device, size, diffusion, dx=None, gated=True, history_every=0.25):
-    """The still tank over 20 sqrt(H/g); ``history`` holds (t, max |z - z0| / dx, max speed) every
-    ``history_every`` seconds."""
+def still_tank(device, size, diffusion, dx=None, gated=True, history_every=0.25, t_end=None, length=0.5,
+               numerics=None):
+    """The still tank (L = ``length``, H = 0.3 m) over 20 sqrt(H/g) unless ``t_end``; ``numerics``:
+    Numerics overrides. ``history`` holds (t, max |z - z0| / dx, max speed, its row from the bed,
+    its column from the nearer side wall) every ``history_every`` seconds."""
     dx = dx or SIZES[size]["tank_dx"]
-    H, g = 0.3, 9.81
-    t_end = round(20 * math.sqrt(H / g), 3)
-    sc = wsph.load_scene(os.path.join(SCENES, "still_tank.py"), dx=dx, diffusion=diffusion, t_end=t_end)
+    H, g, L = 0.3, 9.81, length
+    t_end = t_end or round(20 * math.sqrt(H / g), 3)
+    sc = wsph.load_scene(os.path.join(SCENES, "still_tank.py"), dx=dx, L=L, diffusion=diffusion, t_end=t_end)
+    if numerics:
+        sc.set_numerics(**numerics)
     sim = Simulation(sc, device=device)
-    z0 = sim.fluid()["z"].copy()
+    d0 = sim.fluid()
+    x0, z0 = d0["x"].copy(), d0["z"].copy()
+    rows = np.round(z0 / dx - 0.5).astype(int)
+    cols = np.minimum(np.round(x0 / dx - 0.5), np.round((L - x0) / dx - 0.5)).astype(int)
     wall = time.time()
     history = []
-    for t in np.append(np.arange(history_every, t_end, history_every), t_end):
+    for t in np.append(np.arange(history_every, t_end - 1e-9, history_every), t_end):
         sim.run(t_end=float(t), progress=False)
         d = sim.fluid()
-        history.append((float(t), float(np.abs(d["z"] - z0).max() / dx), float(np.hypot(d["u"], d["w"]).max())))
+        k = int(np.argmax(np.abs(d["z"] - z0)))
+        history.append((float(t), float(abs(d["z"][k] - z0[k]) / dx), float(np.hypot(d["u"], d["w"]).max()),
+                        int(rows[k]), int(cols[k])))
     wall = time.time() - wall
-    d = sim.fluid()
     pr = sim.probes()["pressure"]
     t, pb = pr["t"], pr["bottom"]
     late = t >= 0.8 * t[-1]
     dz = d["z"] - z0
-    interior = (d["x"] > 4 * dx) & (d["x"] < 0.5 - 4 * dx)
-    rows = np.round(z0 / dx - 0.5).astype(int)
+    interior = (d["x"] > 4 * dx) & (d["x"] < L - 4 * dx)
+    k = int(np.argmax(np.abs(dz)))
     row_means = [float(dz[interior & (rows == r)].mean() / dx) for r in np.unique(rows[interior])]
     deep = interior & (z0 < H - 8 * dx)
     return {
-        "case": "still_tank", "diffusion": diffusion, "dx": dx, "gated": gated, "history": history,
+        "case": "still_tank", "diffusion": diffusion, "dx": dx, "length": L, "numerics": dict(numerics or {}),
+        "gated": gated, "history": history,
         "particles": sim.solver.n, "t_end": float(t[-1]),
         "steps": sim.solver.step_count, "wall_s": wall, "device": wp.get_device(device).name,
         "t": t.tolist(), "p_bottom": pb.tolist(), "rho0gH": 1000 * g * H,
         "p_bottom_late_mean": float(pb[late].mean()), "p_bottom_error": float(pb[late].mean() / (1000 * g * H) - 1),
-        "max_abs_dz_over_dx": float(np.abs(dz).max() / dx),
+        "max_abs_dz_over_dx": float(np.abs(dz).max() / dx), "max_row": int(rows[k]), "max_col_from_wall": int(cols[k]),
+        "max_abs_dx_over_dx": float(np.abs(d["x"] - x0).max() / dx),
         "max_abs_dz_interior_over_dx": float(np.abs(dz[interior]).max() / dx),
         "max_abs_row_drift_over_dx": float(np.max(np.abs(row_means))),
         "max_abs_dz_below_2R_over_dx": float(np.abs(dz[deep]).max() / dx),

@@ -11,22 +11,15 @@ MM_T = [0.41, 0.84, 1.19, 1.43, 1.63, 1.83, 1.98, 2.20, 2.32, 2.51, 2.65, 2.83, 
 MM_Z = [1.11, 1.22, 1.44, 1.67, 1.89, 2.11, 2.33, 2.56, 2.78, 3.00, 3.22, 3.44, 3.67, 3.89, 4.11]
 
 
-def _fig():
+def _fig(ncols=1):
+    """A figure with one axes (returned alone) or ``ncols`` side by side (returned as a tuple)."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(6.4, 4.0), dpi=110)
+    fig = Figure(figsize=(6.4 if ncols == 1 else 4.8 * ncols, 4.0), dpi=110)
     FigureCanvasAgg(fig)
-    return fig, fig.add_subplot(111)
-
-
-def _fig2():
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    fig = Figure(figsize=(9.6, 4.0), dpi=110)
-    FigureCanvasAgg(fig)
-    return fig, (fig.add_subplot(121), fig.add_subplot(122))
+    axes = tuple(fig.add_subplot(1, ncols, i + 1) for i in range(ncols))
+    return fig, axes[0] if ncols == 1 else axes
 
 
 def _save(fig, path):
@@ -53,7 +46,7 @@ def still_section(res, out):
              "(docs/open/still-tank-drift.md). The right-hand plot shows when.", "",
              "| diffusion | dx [m] | H/dx | particles | steps | wall [s] | bottom error | max dz (all) | max dz (interior) | max row drift | max dz below 2R | inside solids | device | verdict |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    fig, (ax, ax2) = _fig2()
+    fig, (ax, ax2) = _fig(2)
     for r in res:
         gated = r.get("gated", True) and r["diffusion"] != "mc"
         ok = r["inside_solids"] == 0
