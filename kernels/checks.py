@@ -1,7 +1,7 @@
 """Run-time validity: NaN, the weakly-compressible density band, the domain; the optional keep-out step."""
 import warp as wp
 
-from .ghosts import Solids, sector_of
+from .bodies import Solids, sector_of
 
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})

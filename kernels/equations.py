@@ -8,13 +8,19 @@ F_ij = 2 w_norm / h^2 exp(-|r_ji|^2 / h^2) > 0 for the Gaussian kernel
 """
 import warp as wp
 
-from .params import FluidParams
+from .numerics import FluidParams
 
 
 @wp.func
 def state_equation(rho: float, prm: FluidParams) -> float:
     """Linear state equation p = c0^2 (rho - rho0) (paper eq. 1, third line) [Pa]."""
     return prm.c0 * prm.c0 * (rho - prm.rho0)
+
+
+@wp.func
+def density_of_pressure(p: float, prm: FluidParams) -> float:
+    """The state equation solved for the density: rho = rho0 + p / c0^2 [kg/m^3]."""
+    return prm.rho0 + p / (prm.c0 * prm.c0)
 
 
 @wp.func

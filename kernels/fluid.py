@@ -41,12 +41,12 @@ from .equations import (
     viscous_pi,
     xsph_term,
 )
-from .cells import CellGrid, GhostCells, ghost_row_span, row_span
-from .ghosts import MODE_HIDDEN, NODE_SLOTS, Ghosts, Solids, ghost_slot_for
-from .params import FluidParams
+from ..numerics import DIFFUSION_FORMS  # the host's vocabulary (warp-free), checked once there
+from .bodies import Solids
+from .ghosts import MODE_HIDDEN, NODE_SLOTS, Ghosts, ghost_slot_for
+from .neighbours import CellGrid, GhostCells, ghost_row_span, row_span
+from .numerics import FluidParams
 from .smoothing import grad_w_factor, kernel_w
-
-DIFFUSION_FORMS = ("none", "mc", "delta", "hybrid")
 
 #: the two neighbour passes are compiled with fast math (approximate division and exp, ~2 ulp):
 #: they are arithmetic-bound on the GPU, and their float32 sums carry larger rounding anyway

@@ -4,21 +4,24 @@ Every ghost g sits on the dx lattice inside a solid and has up to ``NODE_SLOTS``
 interpolation nodes in the fluid. Slot k of ghost g is entry g * NODE_SLOTS + k
 of the slot arrays. A slot belongs to a *sector* of a body: when fluid particle i
 meets ghost g, it uses the slot whose sector contains i (``ghost_slot_for``).
-Ghosts of classical (single-node) solids have one slot with sector ``ANY_SECTOR``.
+Ghosts of classical (single-node) solids have one slot with sector ``bodies.ANY_SECTOR``
+(sectors: ``bodies.sector_of``).
 
-Sectors are data, not code: for a convex body with outward face normals n_k and
-points a_k on the faces, the sector of a point x is argmax_k (x - a_k) . n_k; the
-boundaries between sectors are then the outward bisectors at the corners
-(paper Fig. 2).
+At every RK4 stage each slot takes pressure and velocity from the interpolation at its node
+(``interpolation``), with the hydrostatic and wall-acceleration correction of the pressure and
+a free- or no-slip mirror of the velocity (``write_ghost_slot``).
 """
 import warp as wp
 
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})
 
-from .cells import CellGrid, row_span
-from .params import FluidParams
-from .smoothing import kernel_w
+from .bodies import Solids, body_signed_distance, sector_of
+from .equations import density_of_pressure
+from .interpolation import (MODE_DRY, MODE_MLS, Interpolated, MlsSums, empty_mls_sums, mls_solve, mls_sums,
+                            shepard_partial)
+from .neighbours import CellGrid
+from .numerics import FluidParams
 
 NODE_SLOTS = wp.constant(4)
 # a fluid particle within FOOT_R0 dx of a ghost's foot wets that piece of wall, fading to dry at
@@ -30,37 +33,11 @@ FOOT_R1 = wp.constant(1.05)
 # a node whose Shepard sum is below this share of its rest value is near a free surface: its MLS
 # value there extrapolates a film or a surface layer, and its ghost takes no tension (p_g >= 0)
 IMMERSED = wp.constant(0.9)
-ANY_SECTOR = wp.constant(-1)
+#: node-slot entry of a ghost that no node fills
 EMPTY_SLOT = wp.constant(-2)
-
-#: interpolation modes written per slot (diagnostics: MLS fallback counts)
-MODE_MLS = wp.constant(0)
-MODE_SHEPARD = wp.constant(1)
-MODE_DRY = wp.constant(2)
-MODE_HIDDEN = wp.constant(3)  # the ghost is covered by a moving body this stage
-
-
-@wp.struct
-class Solids:
-    """Bodies and their faces as the kernels see them (index 0 is the fixed container).
-
-    offset    (B,) vec2   current displacement of each body from its reference [m]
-    velocity  (B,) vec2   body velocity [m/s]
-    accel     (B,) vec2   body acceleration [m/s^2]
-    face_a    (F,) vec2   a point of each face, body frame [m]
-    face_n    (F,) vec2   outward unit normal of each face
-    face_first(B,) int32  first face of each body;  face_count (B,) int32
-    moving    (M,) int32  the bodies with a prescribed motion
-    """
-
-    offset: wp.array(dtype=wp.vec2)
-    velocity: wp.array(dtype=wp.vec2)
-    accel: wp.array(dtype=wp.vec2)
-    face_a: wp.array(dtype=wp.vec2)
-    face_n: wp.array(dtype=wp.vec2)
-    face_first: wp.array(dtype=wp.int32)
-    face_count: wp.array(dtype=wp.int32)
-    moving: wp.array(dtype=wp.int32)
+#: slot mode after the interpolation modes (``interpolation.MODE_*``): the ghost is covered by a
+#: moving body this stage
+MODE_HIDDEN = wp.constant(3)
 
 
 @wp.struct
@@ -112,21 +89,6 @@ class Ghosts:
 
 
 @wp.func
-def sector_of(x: wp.vec2, body: int, solids: Solids) -> int:
-    """Sector (face index within the body) containing x: argmax_k (x - a_k) . n_k."""
-    first = solids.face_first[body]
-    xl = x - solids.offset[body]
-    best = int(0)
-    best_d = float(-1.0e30)
-    for k in range(solids.face_count[body]):
-        d = wp.dot(xl - solids.face_a[first + k], solids.face_n[first + k])
-        if d > best_d:
-            best_d = d
-            best = k
-    return best
-
-
-@wp.func
 def ghost_slot_for(g: int, x_i: wp.vec2, ghosts: Ghosts, solids: Solids) -> int:
     """The slot of ghost g that fluid at x_i uses, or -1 when no valid node serves the pair."""
     sb = ghosts.sector_body[g]
@@ -142,18 +104,6 @@ def ghost_slot_for(g: int, x_i: wp.vec2, ghosts: Ghosts, solids: Solids) -> int:
                 return -1
             return base + k
     return -1
-
-
-@wp.func
-def body_signed_distance(x: wp.vec2, body: int, solids: Solids) -> float:
-    """max_k (x - a_k) . n_k: negative inside the convex body, positive outside (a lower bound
-    of the distance there)."""
-    first = solids.face_first[body]
-    xl = x - solids.offset[body]
-    d = float(-1.0e30)
-    for k in range(solids.face_count[body]):
-        d = wp.max(d, wp.dot(xl - solids.face_a[first + k], solids.face_n[first + k]))
-    return d
 
 
 @wp.func
@@ -184,175 +134,6 @@ def wet_share(shepard: float, full: float, band: float) -> float:
     if full <= 0.0 or band <= 0.0:
         return 1.0
     return wp.clamp(0.5 + (shepard / full - 0.5) / band, 0.0, 1.0)
-
-
-@wp.func
-def in_sector(x: wp.vec2, sector_body: int, sector: int, solids: Solids) -> bool:
-    """True when x may contribute to an interpolation restricted to (sector_body, sector)."""
-    if sector_body < 0 or sector < 0:
-        return True
-    return sector_of(x, sector_body, solids) == sector
-
-
-@wp.func
-def shepard_partial(xp: wp.vec2, cells: CellGrid, x: wp.array(dtype=wp.vec2), rho: wp.array(dtype=float),
-                    mass: wp.array(dtype=float), sector_body: int, sector: int, solids: Solids,
-                    prm: FluidParams, lane: int, stride: int) -> wp.vec2:
-    """(sum_j W(xp - x_j) V_j, min_j |xp - x_j|^2) over every ``stride``-th candidate from ``lane`` of
-    each row: the share of one of ``stride`` threads working on the same point."""
-    acc = float(0.0)
-    r2_min = float(1.0e30)
-    for row in range(cells.n_rows):
-        span = row_span(cells, xp, row, prm.r_search)
-        for j in range(span[0] + lane, span[1], stride):
-            d = x[j] - xp
-            r2 = wp.dot(d, d)
-            if r2 < prm.r_cut2:
-                if in_sector(x[j], sector_body, sector, solids):
-                    acc += kernel_w(r2, prm) * mass[j] / rho[j]
-                    r2_min = wp.min(r2_min, r2)
-    return wp.vec2(acc, r2_min)
-
-
-@wp.func
-def shepard_weight(xp: wp.vec2, cells: CellGrid, x: wp.array(dtype=wp.vec2), rho: wp.array(dtype=float),
-                   mass: wp.array(dtype=float), sector_body: int, sector: int, solids: Solids,
-                   prm: FluidParams) -> wp.vec2:
-    """(sum_j W(xp - x_j) V_j, min_j |xp - x_j|^2) over the fluid within R of xp in (sector_body, sector)."""
-    return shepard_partial(xp, cells, x, rho, mass, sector_body, sector, solids, prm, 0, 1)
-
-
-@wp.struct
-class MlsSums:
-    """Moment sums of the first-order MLS at a point (``mls_sums``): A = sum W b b^T V_j and
-    sum W b f_j V_j for f = p, u, w, the neighbour count and the nearest squared distance."""
-
-    a: wp.mat33
-    bp: wp.vec3
-    bu: wp.vec3
-    bw: wp.vec3
-    count: int
-    r2_min: float
-
-
-@wp.struct
-class Interpolated:
-    """Result of an MLS interpolation at a point: value, gradient, velocity, mode."""
-
-    p: float
-    grad_p: wp.vec2
-    u: wp.vec2
-    mode: int
-    weight: float
-    r2_min: float
-
-
-@wp.func
-def empty_mls_sums() -> MlsSums:
-    """Moment sums over no neighbour (a dry point)."""
-    out = MlsSums()
-    out.a = wp.mat33(0.0)
-    out.bp = wp.vec3(0.0)
-    out.bu = wp.vec3(0.0)
-    out.bw = wp.vec3(0.0)
-    out.count = 0
-    out.r2_min = 1.0e30
-    return out
-
-
-@wp.func
-def mls_sums(
-    xn: wp.vec2,
-    cells: CellGrid,
-    x: wp.array(dtype=wp.vec2),
-    u: wp.array(dtype=wp.vec2),
-    rho: wp.array(dtype=float),
-    mass: wp.array(dtype=float),
-    sector_body: int,
-    sector: int,
-    solids: Solids,
-    prm: FluidParams,
-    lane: int,
-    stride: int,
-) -> MlsSums:
-    """The MLS moment sums at xn over every ``stride``-th fluid candidate from ``lane`` of each row
-    (lane 0, stride 1: all of them), fluid of (sector_body, sector) within R only."""
-    out = empty_mls_sums()
-    for row in range(cells.n_rows):
-        span = row_span(cells, xn, row, prm.r_search)
-        for j in range(span[0] + lane, span[1], stride):
-            d = x[j] - xn
-            r2 = wp.dot(d, d)
-            if r2 < prm.r_cut2:
-                if in_sector(x[j], sector_body, sector, solids):
-                    wv = kernel_w(r2, prm) * mass[j] / rho[j]
-                    b = wp.vec3(1.0, d[0], d[1])
-                    out.a += wp.outer(b, b) * wv
-                    pj = prm.c0 * prm.c0 * (rho[j] - prm.rho0)
-                    out.bp += b * (wv * pj)
-                    out.bu += b * (wv * u[j][0])
-                    out.bw += b * (wv * u[j][1])
-                    out.count += 1
-                    out.r2_min = wp.min(out.r2_min, r2)
-    return out
-
-
-@wp.func
-def mls_solve(sums: MlsSums, min_neighbours: int, min_det_ratio: float) -> Interpolated:
-    """First-order MLS of p and u from the moment sums (Marrone et al. 2011, sec. 3).
-
-    Basis b = (1, x_j - x_n, z_j - z_n), moment matrix A = sum W b b^T V_j; the
-    coefficients A^-1 sum W b f_j V_j give the value and the gradient. Where A is
-    ill-conditioned (det A / (A00 A11 A22) < min_det_ratio) or fewer than
-    min_neighbours fluid particles are found, Shepard (zeroth order) is used; with
-    none at all the point is dry (p = 0, u = 0).
-    """
-    a = sums.a
-    out = Interpolated()
-    out.weight = a[0, 0]
-    out.r2_min = sums.r2_min
-    out.grad_p = wp.vec2(0.0, 0.0)
-    if sums.count == 0 or a[0, 0] <= 0.0:
-        out.p = 0.0
-        out.u = wp.vec2(0.0, 0.0)
-        out.mode = MODE_DRY
-        return out
-    scale = a[0, 0] * a[1, 1] * a[2, 2]
-    det = wp.determinant(a)
-    if sums.count >= min_neighbours and scale > 0.0 and det > min_det_ratio * scale:
-        inv = wp.inverse(a)
-        cp = inv * sums.bp
-        out.p = cp[0]
-        out.grad_p = wp.vec2(cp[1], cp[2])
-        out.u = wp.vec2((inv * sums.bu)[0], (inv * sums.bw)[0])
-        out.mode = MODE_MLS
-    else:
-        out.p = sums.bp[0] / a[0, 0]
-        out.u = wp.vec2(sums.bu[0] / a[0, 0], sums.bw[0] / a[0, 0])
-        out.mode = MODE_SHEPARD
-    return out
-
-
-@wp.func
-def mls_interpolate(
-    xn: wp.vec2,
-    cells: CellGrid,
-    x: wp.array(dtype=wp.vec2),
-    u: wp.array(dtype=wp.vec2),
-    rho: wp.array(dtype=float),
-    mass: wp.array(dtype=float),
-    sector_body: int,
-    sector: int,
-    solids: Solids,
-    prm: FluidParams,
-    min_neighbours: int,
-    min_det_ratio: float,
-) -> Interpolated:
-    """First-order MLS of p and u at xn from fluid within R (``mls_sums`` then ``mls_solve``), one
-    thread per point. Only fluid in (sector_body, sector) counts, so nodes and probes of thin
-    bodies see one side only."""
-    return mls_solve(mls_sums(xn, cells, x, u, rho, mass, sector_body, sector, solids, prm, 0, 1),
-                     min_neighbours, min_det_ratio)
 
 
 @wp.func
@@ -391,7 +172,7 @@ def write_ghost_slot(s: int, g: int, b: int, xg: wp.vec2, xn: wp.vec2, share: fl
     un = res.u
     if res.mode == MODE_DRY:
         un = uw
-    rho_n = prm.rho0 + res.p / c2
+    rho_n = density_of_pressure(res.p, prm)
     p_g = res.p + rho_n * wp.dot(acc, xg - xn)
     # A wall does not pull on a film: at a node near a free surface the linear MLS extrapolates
     # the film's profile into suction (-0.1 to -2 kPa), and the ghosts then drew a film moving
@@ -401,7 +182,7 @@ def write_ghost_slot(s: int, g: int, b: int, xg: wp.vec2, xn: wp.vec2, share: fl
         p_g = wp.max(p_g, 0.0)
     n = ghosts.node_normal[s]
     ghosts.p[s] = p_g
-    ghosts.rho[s] = prm.rho0 + p_g / c2
+    ghosts.rho[s] = density_of_pressure(p_g, prm)
     u_slip = un + 2.0 * wp.dot(uw - un, n) * n
     ghosts.u_slip[s] = u_slip
     if ghosts.no_slip[g] == 1:
@@ -496,40 +277,3 @@ def ghost_positions(ghosts: Ghosts, solids: Solids):
     """x_g = ref + offset of its body."""
     g = wp.tid()
     ghosts.x[g] = ghosts.ref[g] + solids.offset[ghosts.body[g]]
-
-
-@wp.kernel
-def body_kinematics(
-    time: wp.array(dtype=wp.float64),
-    dt: wp.array(dtype=float),
-    c_stage: float,
-    motion_body: wp.array(dtype=wp.int32),
-    motion_first: wp.array(dtype=wp.int32),
-    motion_count: wp.array(dtype=wp.int32),
-    motion_dt: wp.array(dtype=float),
-    motion_wrap: wp.array(dtype=wp.vec2),
-    table_d: wp.array(dtype=wp.vec2),
-    table_v: wp.array(dtype=wp.vec2),
-    table_a: wp.array(dtype=wp.vec2),
-    solids: Solids,
-):
-    """Displacement, velocity, acceleration of each moving body at t + c dt (linear in the table).
-
-    motion_wrap = (t_w, P): beyond t_w + P the motion repeats with period P (0: held at the end).
-    """
-    m = wp.tid()
-    b = motion_body[m]
-    tw = wp.float64(motion_wrap[m][0])
-    period = wp.float64(motion_wrap[m][1])
-    t64 = time[0] + wp.float64(c_stage * dt[0])
-    if period > wp.float64(0.0) and t64 > tw + period:
-        t64 = tw + wp.mod(t64 - tw, period)
-    t = float(t64)
-    q = wp.max(t / motion_dt[m], 0.0)
-    n = motion_count[m]
-    i = wp.min(int(q), n - 2)
-    w = wp.min(q - float(i), 1.0)
-    k = motion_first[m] + i
-    solids.offset[b] = table_d[k] * (1.0 - w) + table_d[k + 1] * w
-    solids.velocity[b] = table_v[k] * (1.0 - w) + table_v[k + 1] * w
-    solids.accel[b] = table_a[k] * (1.0 - w) + table_a[k + 1] * w

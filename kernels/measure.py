@@ -4,9 +4,11 @@ import warp as wp
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})
 
-from .cells import CellGrid
-from .ghosts import ANY_SECTOR, MODE_DRY, Solids, mls_interpolate, shepard_weight
-from .params import FluidParams
+from .bodies import ANY_SECTOR, Solids
+from .equations import state_equation
+from .interpolation import MODE_DRY, mls_interpolate, shepard_weight
+from .neighbours import CellGrid
+from .numerics import FluidParams
 
 
 @wp.kernel
@@ -77,5 +79,5 @@ def patch_sums(
     for b in range(boxes.shape[0]):
         box = boxes[b]
         if xi[0] >= box[0] and xi[0] <= box[1] and xi[1] >= box[2] and xi[1] <= box[3]:
-            wp.atomic_add(sums, b, prm.c0 * prm.c0 * (rho[i] - prm.rho0))
+            wp.atomic_add(sums, b, state_equation(rho[i], prm))
             wp.atomic_add(counts, b, 1)

@@ -4,7 +4,7 @@ import warp as wp
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})
 
-from .params import FluidParams, StepControl
+from .numerics import FluidParams, StepControl
 
 
 @wp.kernel

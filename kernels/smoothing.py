@@ -7,7 +7,7 @@ h = (4/3) dx, as in the paper (section "Governing equations").
 """
 import warp as wp
 
-from .params import FluidParams
+from .numerics import FluidParams
 
 
 @wp.func

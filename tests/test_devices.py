@@ -41,7 +41,7 @@ import warp as wp
 
 from wsph import analytic
 from wsph.fluid import FluidSolver
-from wsph.params import Numerics
+from wsph.numerics import Numerics
 
 wp.config.quiet = True
 

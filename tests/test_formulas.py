@@ -34,8 +34,8 @@ wp.config.quiet = True
 
 from wsph.fluid import FluidSolver  # noqa: E402
 from wsph.kernels.equations import beta_hybrid, density_jump  # noqa: E402
-from wsph.kernels.params import FluidParams  # noqa: E402
-from wsph.params import Numerics  # noqa: E402
+from wsph.kernels.numerics import FluidParams  # noqa: E402
+from wsph.numerics import Numerics  # noqa: E402
 
 TOL = 1e-5
 E9 = math.exp(-9.0)

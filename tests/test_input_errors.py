@@ -137,7 +137,7 @@ def test_python_api_raises_input_error(tmp_path):
     sim = Simulation(wsph.load_scene(DROP, n=8), device="cpu")
     for bad in (0, -1.0, float("nan"), float("inf"), "1"):
         with pytest.raises(InputError, match="t_end"):
-            sim.run(t_end=bad, progress=False)
+            sim.run(t_end=bad)
     assert sim.solver.step_count == 0
     out = tmp_path / "blocked" / "run"
     (tmp_path / "blocked").write_text("")
@@ -205,7 +205,7 @@ def test_blow_up_leaving_the_domain_api(tmp_path):
     out = tmp_path / "run"
     sim = Simulation(scene, device="cpu", out=str(out))
     with pytest.raises(RunError) as info:
-        sim.run(progress=False)
+        sim.run()
     e = info.value
     assert 0.0 < e.t < 1.0 and e.ids and len(e.ids) == len(e.positions)
     assert f"t = {e.t:.6g} s" in str(e) and "outside the domain" in str(e)
@@ -217,5 +217,5 @@ def test_blow_up_leaving_the_domain_api(tmp_path):
     again = Simulation.resume(str(out), device="cpu")
     assert again.t == float(np.load(e.checkpoint)["time"][0])
     with pytest.raises(RunError) as info2:
-        again.run(progress=False)
+        again.run()
     assert info2.value.t == e.t and info2.value.ids == e.ids

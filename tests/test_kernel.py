@@ -15,9 +15,9 @@ import warp as wp
 
 wp.config.quiet = True
 
-from wsph.kernels.params import FluidParams  # noqa: E402
+from wsph.kernels.numerics import FluidParams  # noqa: E402
 from wsph.kernels.smoothing import kernel_grad_w, kernel_w  # noqa: E402
-from wsph.params import Numerics  # noqa: E402
+from wsph.numerics import Numerics  # noqa: E402
 
 DEVICE = "cpu"
 E9 = math.exp(-9.0)

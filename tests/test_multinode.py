@@ -9,7 +9,8 @@ import warp as wp
 import wsph
 from wsph.geometry import Polygon
 from wsph.simulation import Simulation
-from wsph.solids import BodySpec, ContainerSpec, Layout, body_ghosts
+from wsph.bodies import BodySpec, ContainerSpec, Layout
+from wsph.ghosts import body_ghosts
 
 wp.config.quiet = True
 SCENES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scenes")
@@ -78,9 +79,9 @@ def test_sector_assignment_on_both_sides_of_a_bisector():
                     [0.45, 0.3], [0.45, 0.1], [0.2, 0.22], [0.7, 0.22]], dtype=np.float32)
 
     @wp.kernel
-    def sectors(x: wp.array(dtype=wp.vec2), s: wsph.kernels.ghosts.Solids, out: wp.array(dtype=int)):
+    def sectors(x: wp.array(dtype=wp.vec2), s: wsph.kernels.bodies.Solids, out: wp.array(dtype=int)):
         i = wp.tid()
-        out[i] = wsph.kernels.ghosts.sector_of(x[i], 1, s)
+        out[i] = wsph.kernels.bodies.sector_of(x[i], 1, s)
 
     out = wp.zeros(len(pts), dtype=int, device="cpu")
     wp.launch(sectors, dim=len(pts), inputs=[wp.array(pts, dtype=wp.vec2, device="cpu"), solids], outputs=[out])
@@ -119,7 +120,7 @@ def test_rotated_plate_nodes_are_mirror_images_across_its_faces():
 def test_junction_bed_ghosts_under_a_wall_take_the_corner_images():
     dx = 0.01
     wall = rect("wall", 0.48, 0.52, 0.0, 0.3)
-    from wsph.solids import container_ghosts
+    from wsph.ghosts import container_ghosts
 
     blk = container_ghosts(layout(dx, [wall]), (0.0, 0.0))
     under = (blk.ref[:, 0] > 0.48) & (blk.ref[:, 0] < 0.52)
@@ -149,7 +150,7 @@ def run_wall(dx, s, ghosts, t_end):
     sim = Simulation(sc, device="cpu")
     x0 = sc.bodies[0].polygon.vertices[:, 0].min()
     left0 = sim.fluid()["x"] < x0
-    sim.run(progress=False)
+    sim.run()
     return sim, left0, x0
 
 
@@ -216,7 +217,7 @@ def test_submerged_thin_plate_hydrostatic():
     sim = Simulation(sc, device="cpu")
     x0 = sim.fluid()
     above0 = x0["z"] > 0.2
-    sim.run(progress=False)
+    sim.run()
     pr = sim.probes()
     late = pr["pressure"]["t"] >= 1.0
     for x in (0.36, 0.4, 0.44):
@@ -245,7 +246,7 @@ def test_thick_body_multi_and_classical_agree():
         sc.set_probes(every=0.01)
         sc.set_output(every=0.5)
         sim = Simulation(sc, device="cpu")
-        sim.run(progress=False)
+        sim.run()
         pr = sim.probes()
         late = pr["pressure"]["t"] >= 0.6
         out[mode] = (pr["loads"]["box.Fz"][late].mean(), pr["pressure"]["top"][late].mean(),

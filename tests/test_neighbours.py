@@ -1,60 +1,29 @@
-"""Neighbour search against brute force: the fluid's cell-sorted ``CellList`` and the
-ghosts' ``make_grid`` HashGrid.
+"""Neighbour search against brute force: the fluid's cell-sorted ``CellList`` and the ghosts'
+cell grids.
 
-The test kernels loop over the row spans of the cell list (``row_span``) or over
-``wp.hash_grid_query(grid, (x_i, z_i, 0), r_search)`` and keep
+The test kernels loop over the row spans of the cell list (``row_span``) and keep
 ``j != i and |x_j - x_i|^2 < R^2``, exactly as the passes in ``wsph.kernels`` do,
 filling a fixed-size neighbour table.  The pair sets are
 compared for exact equality with a brute-force search that applies the same float32
 distance test (r_ji = x_j - x_i is one IEEE float32 subtraction, reproduced bit for bit
 by numpy); only the rounding of rx^2 + ry^2 (FMA contraction or not) can differ, which
 leaves at most a pair or two within an ulp of R^2 per set, accepted either way.
-Duplicates from the hash grid would show up as repeated pairs and fail the test.
+Duplicates would show up as repeated pairs and fail the test.
 """
 import numpy as np
 import pytest
 import warp as wp
 
 wp.config.quiet = True
-wp.init()  # wp.HashGrid (make_grid) needs an initialised runtime
 
 from wsph.fluid import FluidState  # noqa: E402
 from wsph.kernels import ghosts as kg  # noqa: E402
-from wsph.kernels.cells import CellGrid, GhostCells, ghost_row_span, row_span  # noqa: E402
-from wsph.kernels.params import FluidParams  # noqa: E402
-from wsph.neighbours import CellList, default_bounds, make_grid  # noqa: E402
-from wsph.params import Numerics  # noqa: E402
+from wsph.kernels.neighbours import CellGrid, GhostCells, ghost_row_span, row_span  # noqa: E402
+from wsph.kernels.numerics import FluidParams  # noqa: E402
+from wsph.neighbours import CellList, default_bounds  # noqa: E402
+from wsph.numerics import Numerics  # noqa: E402
 
 DEVICE = "cpu"
-
-
-@wp.func
-def grid_point(x: wp.vec2) -> wp.vec3:
-    """The (x, z) plane as HashGrid points (x, z, 0)."""
-    return wp.vec3(x[0], x[1], 0.0)
-
-
-@wp.kernel
-def neighbour_table(
-    grid: wp.uint64,
-    x: wp.array(dtype=wp.vec2),
-    prm: FluidParams,
-    count: wp.array(dtype=wp.int32),
-    table: wp.array2d(dtype=wp.int32),
-):
-    """count[i] = number of j with j != i and |x_j - x_i| < R; their ids in table[i, :]."""
-    i = wp.tid()
-    xi = x[i]
-    n = int(0)
-    cap = table.shape[1]
-    for j in wp.hash_grid_query(grid, grid_point(xi), prm.r_search):
-        r_ji = x[j] - xi
-        r2 = wp.dot(r_ji, r_ji)
-        if j != i and r2 < prm.r_cut2:
-            if n < cap:
-                table[i, n] = j
-            n += 1
-    count[i] = n
 
 
 def float32_r2_variants(d32):
@@ -122,60 +91,6 @@ def sort_pairs(p):
     return p[np.lexsort((p[:, 1], p[:, 0]))]
 
 
-def grid_pairs(grid, x_query, prm, max_n):
-    """Build nothing: query an existing grid at positions x_query with the test kernel."""
-    n = len(x_query)
-    xa = wp.array(np.asarray(x_query, dtype=np.float32), dtype=wp.vec2, device=DEVICE)
-    count = wp.zeros(n, dtype=wp.int32, device=DEVICE)
-    table = wp.full((n, max_n), -1, dtype=wp.int32, device=DEVICE)
-    wp.launch(neighbour_table, dim=n, inputs=[grid.id, xa, prm], outputs=[count, table], device=DEVICE)
-    c = count.numpy()
-    t = table.numpy()
-    assert c.max() <= max_n, "neighbour table too small for this test set"
-    i = np.repeat(np.arange(n), c)
-    j = np.concatenate([t[k, : c[k]] for k in range(n)]) if n else np.zeros(0, np.int64)
-    return sort_pairs(np.stack([i, j], axis=1)), c
-
-
-def build(x_build, prm, x_layout=None):
-    """make_grid sized from x_layout (default x_build), built at x_build as the solver does."""
-    x_build = np.asarray(x_build, dtype=np.float32)
-    grid = make_grid(x_build if x_layout is None else x_layout, float(prm.r_search), DEVICE)
-    points = wp.array(np.column_stack([x_build, np.zeros(len(x_build))]).astype(np.float32),
-                      dtype=wp.vec3, device=DEVICE)
-    grid.build(points, float(prm.r_search))
-    return grid
-
-
-def check(x_build, prm, x_query=None, x_layout=None):
-    """Exact pair-set equality between the grid query at x_query and brute force there."""
-    x_build = np.asarray(x_build, dtype=np.float32)
-    x_query = x_build if x_query is None else np.asarray(x_query, dtype=np.float32)
-    sure, amb = brute_force_pairs(x_query, float(prm.r_cut2))
-    assert len(amb) <= 2, "more pairs within an ulp of R than expected for random points"
-    grid = build(x_build, prm, x_layout)
-    n_max = np.bincount(np.concatenate([sure[:, 0], amb[:, 0]]), minlength=len(x_query)).max() if len(sure) else 0
-    got, counts = grid_pairs(grid, x_query, prm, max_n=int(n_max) + 8)
-    # no pair reported twice (a hash grid visiting a bucket twice would do that)
-    assert len(np.unique(got, axis=0)) == len(got)
-    # exact equality with the brute force, ambiguous pairs (if any) either way
-    if len(amb):
-        amb_set = {tuple(p) for p in amb}
-        got = sort_pairs([p for p in got if tuple(p) not in amb_set])
-    assert got.shape == sure.shape and np.array_equal(got, sure)
-    return grid, np.bincount(sure[:, 0], minlength=len(x_query))
-
-
-def grid_dims(grid):
-    """(dim_x, dim_y, dim_z) of a wp.HashGrid (warp 1.19 keeps them as private attributes)."""
-    return tuple(int(getattr(grid, f"dim_{a}", None) or getattr(grid, f"_dim_{a}")) for a in "xyz")
-
-
-def n_buckets(grid):
-    dx, dy, dz = grid_dims(grid)
-    return dx * dy * dz
-
-
 def lattice_density_params(n_points, area):
     """Numerics whose dx matches the mean spacing of n_points over area (SPH-like ~45 neighbours)."""
     return Numerics(dx=float(np.sqrt(area / n_points)), c0=10.0).kernel_params()
@@ -190,136 +105,6 @@ def test_sweep_equals_all_pairs():
     assert len(amb) == 0
     assert np.array_equal(a, all_pairs(x, r2))
     assert len(a) > 10 * len(x)
-
-
-# -- cases ------------------------------------------------------------------------------
-@pytest.mark.parametrize("lo,hi", [(0.0, 1.0), (-7.0, -3.0), (-1.0, 1.0)])
-def test_uniform_random_box(lo, hi):
-    """Uniform random points in [lo, hi]^2: unit box, all-negative coordinates, straddling 0."""
-    rng = np.random.default_rng(1)
-    n = 3000
-    x = rng.uniform(lo, hi, (n, 2))
-    prm = lattice_density_params(n, (hi - lo) ** 2)
-    _, counts = check(x, prm)
-    assert 20 < counts.mean() < 60  # SPH-like neighbour counts
-
-
-def test_long_strip_folded_by_hash():
-    """A 200 m x 5 m strip: far more cells than the grid holds, so the hash folds them.
-
-    make_grid caps the cell count at max(N, 4096): here 945 x 27 = 25515 cells are wanted
-    for N = 6000 points and the grid gets 237 x 7 buckets, each shared by ~15 cells
-    (distinct cells that are far apart land in the same bucket; the distance test must
-    reject them).  Half the points are uniform, half in 30 tight clusters so pairs exist.
-    """
-    rng = np.random.default_rng(2)
-    prm = Numerics(dx=0.05, c0=10.0).kernel_params()
-    uni = np.column_stack([rng.uniform(0.0, 200.0, 3000), rng.uniform(0.0, 5.0, 3000)])
-    centres = np.column_stack([rng.uniform(1.0, 199.0, 30), rng.uniform(0.5, 4.5, 30)])
-    clus = centres[rng.integers(0, 30, 3000)] + rng.normal(0.0, 0.15, (3000, 2))
-    x = np.vstack([uni, clus])
-    grid, counts = check(x, prm)
-    cells_wanted = (int(np.ceil(200.0 / prm.r_search)) + 3) * (int(np.ceil(np.ptp(x[:, 1]) / prm.r_search)) + 3)
-    assert n_buckets(grid) < cells_wanted / 10
-    assert n_buckets(grid) <= max(len(x), 4096)
-    assert counts.max() > 40
-
-
-def test_domain_grown_beyond_initial_grid():
-    """The grid's dims are fixed from the initial fluid block (2 m x 1 m) at set-up; later
-    the water spreads into a 200 m long, 25 cm deep layer (20 000 particles) and splashes
-    up to 5 m: each of the grid's ~100 buckets holds ~70 distant cells."""
-    rng = np.random.default_rng(3)
-    dx = 0.05
-    prm = Numerics(dx=dx, c0=10.0).kernel_params()
-    block = np.stack(np.meshgrid(np.arange(0.0, 2.0, dx), np.arange(0.0, 1.0, dx)), -1).reshape(-1, 2)
-    gx, gz = np.meshgrid(np.arange(0.0, 200.0, dx), np.arange(0.0, 0.25, dx))
-    layer = np.column_stack([gx.ravel(), gz.ravel()]) + rng.uniform(-0.3 * dx, 0.3 * dx, (gx.size, 2))
-    splash = np.column_stack([rng.uniform(0.0, 200.0, 2000), rng.uniform(0.25, 5.0, 2000)])
-    x = np.vstack([layer, splash])
-    grid, counts = check(x, prm, x_layout=block)
-    assert n_buckets(grid) <= 200
-    assert counts.max() > 30
-
-
-@pytest.mark.parametrize("box", [(0.0, 1.0), (-7.0, -3.0)])
-def test_displaced_by_skin_after_build(box):
-    """Grid built at x, queried (and distance-tested) at x + d with |d| <= skin.
-
-    Within one RK4 step the solver builds the grid at y_n and queries it at the stage
-    positions with radius R + skin; every true neighbour within R at the displaced
-    positions must be found.  Displacements have random directions; a third have
-    |d| = skin (1 - 1e-4), just inside float32 rounding of the positions, the rest uniform in [0, skin].
-    """
-    lo, hi = box
-    rng = np.random.default_rng(4)
-    n = 3000
-    num = Numerics(dx=float((hi - lo) / np.sqrt(n)), c0=10.0)
-    prm = num.kernel_params()
-    skin = num.skin_over_dx * num.dx
-    x0 = rng.uniform(lo, hi, (n, 2))
-    mag = np.where(rng.random(n) < 1.0 / 3.0, skin * (1.0 - 1e-4), rng.uniform(0.0, skin, n))
-    ang = rng.uniform(0.0, 2.0 * np.pi, n)
-    x1 = x0 + mag[:, None] * np.column_stack([np.cos(ang), np.sin(ang)])
-    assert np.all(np.linalg.norm(x1.astype(np.float32) - x0.astype(np.float32), axis=1) <= skin)
-    check(x0, prm, x_query=x1)
-
-
-def test_displaced_without_skin_misses_neighbours():
-    """Control: the same displaced query with cell = radius = R (no skin) loses pairs,
-    so the skin test above is able to fail."""
-    rng = np.random.default_rng(4)
-    n = 3000
-    num = Numerics(dx=float(1.0 / np.sqrt(n)), c0=10.0)
-    prm = num.kernel_params()
-    skin = num.skin_over_dx * num.dx
-    x0 = rng.uniform(0.0, 1.0, (n, 2))
-    ang = rng.uniform(0.0, 2.0 * np.pi, n)
-    x1 = x0 + skin * (1.0 - 1e-4) * np.column_stack([np.cos(ang), np.sin(ang)])
-    prm.r_search = prm.r_cut
-    sure, _ = brute_force_pairs(x1, float(prm.r_cut2))
-    got, _ = grid_pairs(build(x0, prm), x1, prm, max_n=200)
-    assert len(got) < len(sure)
-
-
-def test_displaced_clustered_in_folded_strip():
-    """Skin displacement in the folded 200 m strip of clustered points."""
-    rng = np.random.default_rng(5)
-    num = Numerics(dx=0.05, c0=10.0)
-    prm = num.kernel_params()
-    skin = num.skin_over_dx * num.dx
-    centres = np.column_stack([rng.uniform(1.0, 199.0, 40), rng.uniform(0.5, 4.5, 40)])
-    x0 = centres[rng.integers(0, 40, 5000)] + rng.normal(0.0, 0.2, (5000, 2))
-    ang = rng.uniform(0.0, 2.0 * np.pi, len(x0))
-    x1 = x0 + skin * (1.0 - 1e-4) * np.column_stack([np.cos(ang), np.sin(ang)])
-    check(x0, prm, x_query=x1)
-
-
-def test_clustered_points():
-    """Dense Gaussian clusters (hundreds of neighbours, many points per cell), some
-    coincident points (r = 0 < R: neighbours of each other, never of themselves)
-    and isolated points with no neighbour at all."""
-    rng = np.random.default_rng(6)
-    prm = Numerics(dx=0.01, c0=10.0).kernel_params()
-    centres = rng.uniform(-0.5, 0.5, (6, 2))
-    x = centres[rng.integers(0, 6, 2500)] + rng.normal(0.0, 0.01, (2500, 2))
-    dup = x[rng.integers(0, len(x), 50)]
-    lonely = np.array([[3.0, 3.0], [-3.0, 2.0], [2.0, -4.0]])
-    x = np.vstack([x, dup, lonely])
-    _, counts = check(x, prm)
-    assert counts.max() > 200
-    assert np.all(counts[-3:] == 0)
-
-
-def test_make_grid_dims_and_capacity():
-    prm = Numerics(dx=0.01, c0=10.0).kernel_params()
-    x = np.random.default_rng(8).uniform(0.0, 1.0, (5000, 2))
-    grid = make_grid(x, float(prm.r_search), DEVICE)
-    assert grid_dims(grid)[2] == 1
-    assert n_buckets(grid) <= max(len(x), 4096)
-    # a single point and an empty-extent set still give a usable grid
-    check(np.array([[0.3, -0.2]]), prm)
-    check(np.array([[0.3, -0.2], [0.3, -0.2], [0.31, -0.2]]), prm)
 
 
 # -- the fluid's cell list ------------------------------------------------------------------
@@ -548,7 +333,7 @@ def test_ghost_cells_find_fixed_and_moved_ghosts_exactly():
     from wsph.solids import build_solids
 
     num = sc.numerics()
-    sol = build_solids(sc.container, sc.bodies, num, DEVICE, 1.0)
+    sol = build_solids(sc.container, sc.bodies, num, DEVICE)
     prm = num.kernel_params()
     for shift in (0.0, 0.3):
         off = sol.solids.offset.numpy()

@@ -45,7 +45,7 @@ def test_perforated_breakwater_ci_size():
                          probe_every=0.01, density_band=0.05)  # the solver's strict band, not the paper run's
     sim = Simulation(sc, device="cpu")
     assert all(b.mode == "multi" for b in sim.solver.solids.blocks[2:])
-    sim.run(progress=False)
+    sim.run()
     pr = sim.probes()
     t = pr["gauges"]["t"]
     front = pr["gauges"]["front"]
@@ -82,7 +82,7 @@ def test_horizontal_deck_ci_size():
                          output_every=0.4, probe_every=0.01, density_band=0.05)  # strict: no slam here
     sim = Simulation(sc, device="cpu")
     assert sim.solver.solids.blocks[-1].mode == "multi"
-    sim.run(progress=False)
+    sim.run()
     pr = sim.probes()
     assert np.nanmax(pr["gauges"]["front"]) > 0.03
     fz = pr["loads"]["deck.Fz"]

@@ -89,7 +89,7 @@ def test_resume_from_a_checkpoint_between_output_times(tmp_path):
     from wsph.simulation import Simulation
 
     ref = Simulation(wsph.load_scene(DROP, n=10, figures=0), device="cpu", out=str(tmp_path / "ref"))
-    ref.run(t_end=0.15, progress=False)
+    ref.run(t_end=0.15)
 
     scene = wsph.load_scene(DROP, n=10, figures=0)
     scene.checkpoint_every_wall = 1e-9  # a checkpoint at every host read of the clock
@@ -106,13 +106,13 @@ def test_resume_from_a_checkpoint_between_output_times(tmp_path):
 
     sim.solver.advance_to = interrupted
     with pytest.raises(KeyboardInterrupt):
-        sim.run(t_end=0.15, progress=False)
+        sim.run(t_end=0.15)
     state, meta = RunFolder(str(tmp_path / "cut")).load_checkpoint()
     assert 9 < int(state["steps"][0]) < 14 and 0.05 < meta["t"] < 0.1
 
     resumed = Simulation.resume(str(tmp_path / "cut"), device="cpu")
     assert resumed.t == meta["t"]
-    resumed.run(progress=False)
+    resumed.run()
     assert_bitwise(final_state(tmp_path / "ref"), final_state(tmp_path / "cut"))
     for k in ("x", "z", "u", "w", "rho", "p"):
         assert np.array_equal(ref.fluid()[k], resumed.fluid()[k])
@@ -240,7 +240,7 @@ def test_resume_removes_stale_temporaries_and_later_outputs(tmp_path):
     assert sim.t == pytest.approx(0.05)
     assert [r["t"] for r in log_records(out)] == pytest.approx([0.0, 0.05])
     assert pvd_times(out) == pytest.approx([0.0, 0.05])
-    sim.run(progress=False)
+    sim.run()
     assert [r["t"] for r in log_records(out)] == pytest.approx([0.0, 0.05, 0.1])
     check_run_folder_intact(out, expect_final=True)
 
@@ -257,7 +257,7 @@ def test_resume_without_any_checkpoint_starts_over(tmp_path):
 
     sim = Simulation.resume(str(out), device="cpu")
     assert sim.t == 0.0 and log_records(out) == [] and pvd_times(out) == []
-    sim.run(progress=False)
+    sim.run()
     assert_bitwise(ref, final_state(out))
     assert log_records(out) == ref_log
     assert pvd_times(out) == pytest.approx([0.0, 0.05, 0.1])
@@ -274,10 +274,10 @@ def test_resume_keeps_an_output_schedule_set_through_the_api(tmp_path):
     sc.output.vtk = sc.output.usd = False
     sc.output.at = (0.07,)
     out = tmp_path / "run"
-    Simulation(sc, device="cpu", out=str(out)).run(t_end=0.05, progress=False)
+    Simulation(sc, device="cpu", out=str(out)).run(t_end=0.05)
     sim = Simulation.resume(str(out), device="cpu", t_end=0.1)
     assert sim.scene.output.vtk is False and sim.scene.output.usd is False and sim.scene.output.at == (0.07,)
-    sim.run(progress=False)
+    sim.run()
     assert not list(out.glob("vtk/*.vtp")) and not (out / "particles.usd").exists()
     log = [json.loads(line) for line in (out / "log.jsonl").read_text().splitlines()]
     assert [round(r["t"], 6) for r in log] == [0.0, 0.05, 0.07, 0.1]

@@ -39,7 +39,7 @@ def test_log_gives_the_largest_density_deviation(tmp_path):
     H, dx = 0.3, 0.05
     sc = wsph.load_scene(str(ROOT / "scenes" / "still_tank.py"), H=H, dx=dx, t_end=0.02, output_every=0.01)
     sim = Simulation(sc, device="cpu", out=str(tmp_path / "still"))
-    sim.run(progress=False)
+    sim.run()
     recs = [json.loads(line) for line in (tmp_path / "still" / "log.jsonl").read_text().splitlines()]
     c0 = sim.numerics.c0
     expected = np.expm1(9.81 * (H - dx / 2) / c0**2)
@@ -188,7 +188,7 @@ def test_config_json_recreates_the_same_run(run, tmp_path):
     first = pv.read(str(out / "vtk" / "particles_000000.vtp"))
     assert np.array_equal(first.points[:, 0], a["x"]) and np.array_equal(first.points[:, 2], a["z"])
     # and running it again gives the original's final state, bit for bit
-    again.run(progress=False)
+    again.run()
     ref, new = final_checkpoint(out), final_checkpoint(tmp_path / "again")
     for k in ("x", "u", "rho", "time", "steps"):
         assert ref[k].tobytes() == new[k].tobytes(), k

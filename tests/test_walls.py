@@ -15,7 +15,8 @@ from wsph import waves
 from wsph.geometry import Polygon
 from wsph.motion import PistonSine, TimeSeries
 from wsph.simulation import Simulation
-from wsph.solids import BodySpec, ContainerSpec, Layout, body_ghosts, container_ghosts
+from wsph.bodies import BodySpec, ContainerSpec, Layout
+from wsph.ghosts import body_ghosts, container_ghosts
 
 wp.config.quiet = True
 SCENES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scenes")
@@ -151,7 +152,7 @@ def test_still_tank_hydrostatic(diffusion):
     sim = Simulation(sc, device="cpu")
     d0 = sim.fluid()
     z0 = d0["z"].copy()
-    sim.run(progress=False)
+    sim.run()
     pr = sim.probes()["pressure"]
     late = pr["t"] >= 0.8 * pr["t"][-1]
     p_bottom = pr["bottom"][late].mean()

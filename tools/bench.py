@@ -89,7 +89,7 @@ def _import_wsph():
     sys.path.insert(0, os.path.join(REPO, "tools"))
     import checkout  # noqa: F401
     from wsph.fluid import FluidSolver
-    from wsph.params import Numerics
+    from wsph.numerics import Numerics
 
     return FluidSolver, Numerics
 

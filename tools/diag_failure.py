@@ -22,7 +22,7 @@ sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
 import wsph  # noqa: E402
-from wsph.cli import _parse_sets as parse_sets  # noqa: E402
+from wsph import parse_sets  # noqa: E402
 
 
 def main(argv=None):

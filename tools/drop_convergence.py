@@ -43,7 +43,7 @@ def run_drop(n, device="cpu", diffusion="delta", c0=10.0, samples=10, R0=1.0, A0
 
     from wsph import analytic
     from wsph.fluid import FluidSolver
-    from wsph.params import Numerics
+    from wsph.numerics import Numerics
 
     wp.config.quiet = True
     wp.init()

@@ -21,10 +21,12 @@ import warp as wp
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import wsph  # noqa: E402
-from wsph.cli import _parse_sets  # noqa: E402
-from wsph.kernels.cells import CellGrid, GhostCells, ghost_row_span  # noqa: E402
-from wsph.kernels.ghosts import ANY_SECTOR, Ghosts, Solids, ghost_slot_for, shepard_weight  # noqa: E402
-from wsph.kernels.params import FluidParams  # noqa: E402
+from wsph import parse_sets  # noqa: E402
+from wsph.kernels.neighbours import CellGrid, GhostCells, ghost_row_span  # noqa: E402
+from wsph.kernels.bodies import ANY_SECTOR, Solids  # noqa: E402
+from wsph.kernels.ghosts import Ghosts, ghost_slot_for  # noqa: E402
+from wsph.kernels.interpolation import shepard_weight  # noqa: E402
+from wsph.kernels.numerics import FluidParams  # noqa: E402
 from wsph.kernels.smoothing import kernel_w  # noqa: E402
 
 
@@ -59,7 +61,7 @@ def main(argv=None):
     p.add_argument("--low", type=float, default=0.97)
     p.add_argument("--device", default="cpu")
     a = p.parse_args(argv)
-    sc = wsph.load_scene(a.scene, _strings=_parse_sets(a.set), t_end=max(a.t, 1e-3))
+    sc = wsph.load_scene(a.scene, _strings=parse_sets(a.set), t_end=max(a.t, 1e-3))
     sim = wsph.Simulation(sc, device=a.device)
     sol = sim.solver
     if a.t > 0:

@@ -18,7 +18,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import checkout  # noqa: E402,F401
 
 from wsph.geometry import Polygon  # noqa: E402
-from wsph.solids import BodySpec, ContainerSpec, Layout, body_ghosts  # noqa: E402
+from wsph.bodies import BodySpec, ContainerSpec, Layout
+from wsph.ghosts import body_ghosts  # noqa: E402
 
 
 def main(argv=None):

@@ -33,7 +33,7 @@ import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
 
 def lattice_s2(cut=True, h_over_dx=4.0 / 3.0):
     """S'' dx^2 of the normalised Gaussian (cut and shifted at R = 3h, or not) on the unit lattice."""
-    from wsph.params import Numerics
+    from wsph.numerics import Numerics
 
     num = Numerics(dx=1.0, h_over_dx=h_over_dx)
     m = 8
@@ -51,7 +51,7 @@ def lattice_s2(cut=True, h_over_dx=4.0 / 3.0):
 def worst_mode(order, radius, beta=50.0, m=10, nk=41, h_over_dx=4.0 / 3.0):
     """(most negative eigenvalue, (k_x, k_z) dx / pi) of the square lattice's restoring matrix for
     the kernel tail (order, R/h); eigenvalue 0.0 and None when every sampled mode is stable."""
-    from wsph.params import Numerics
+    from wsph.numerics import Numerics
 
     num = Numerics(dx=1.0, h_over_dx=h_over_dx, kernel_tail_order=order, kernel_radius_over_h=radius)
     i, j = np.meshgrid(np.arange(-m, m + 1), np.arange(-m, m + 1), indexing="ij")

@@ -100,6 +100,7 @@ import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
 import wsph  # noqa: E402
 from wsph import waves  # noqa: E402
 from wsph.output import atomic_write_bytes, atomic_write_json, read_probe_csv  # noqa: E402
+from wsph.cli import ProgressDisplay  # noqa: E402
 
 SCENES = {
     "deck": os.path.join(checkout.REPO, "scenes", "horizontal_deck.py"),
@@ -110,16 +111,6 @@ EPS_T = 1e-9
 
 
 # ===================================================================================== run
-def _parse_sets(items) -> dict:
-    out = {}
-    for item in items or []:
-        if "=" not in item:
-            raise wsph.InputError(f"--set {item!r}: expected name=value")
-        k, v = item.split("=", 1)
-        out[k.strip()] = v.strip()
-    return out
-
-
 def _scene_module_attr(path, name, default=None):
     spec = importlib.util.spec_from_file_location("paper_cases_" + os.path.basename(path)[:-3], path)
     mod = importlib.util.module_from_spec(spec)
@@ -173,7 +164,7 @@ def _grid(t0, t1, step):
 
 def make_plan(args) -> tuple:
     """(plan, scene) for a new run."""
-    sets = _parse_sets(args.set)
+    sets = wsph.parse_sets(args.set)
     strings, kw = dict(sets), {}
     if args.t_end is not None:
         kw["t_end"] = float(args.t_end)
@@ -310,7 +301,7 @@ def cmd_run(args) -> int:
     if resuming:
         with open(plan_path) as f:
             plan = json.load(f)
-        sets = _parse_sets(args.set)
+        sets = wsph.parse_sets(args.set)
         if plan["case"] != args.case or (sets and sets != plan["sets"]) or (
                 args.t_end is not None and float(args.t_end) != plan["t_end"]):
             raise wsph.InputError(f"{out} holds a {plan['case']} run with --set {plan['sets']} to t = {plan['t_end']} s: "
@@ -373,7 +364,7 @@ def cmd_run(args) -> int:
             if args.wall_limit is not None and time.time() - wall0 > args.wall_limit:
                 rc = EXIT_INCOMPLETE
                 break
-            sim.run(t_end=t_k, progress=False, quiet=not args.silent)
+            sim.run(t_end=t_k, progress=None if args.silent else ProgressDisplay(sim.scene.name, quiet=True))
             if is_snap:
                 snapshot(t_k)
             write_summary()

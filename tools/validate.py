@@ -67,7 +67,7 @@ def still_tank(device, size, diffusion, dx=None, gated=True, history_every=0.25,
     wall = time.time()
     history = []
     for t in np.append(np.arange(history_every, t_end - 1e-9, history_every), t_end):
-        sim.run(t_end=float(t), progress=False)
+        sim.run(t_end=float(t))
         d = sim.fluid()
         k = int(np.argmax(np.abs(d["z"] - z0)))
         history.append((float(t), float(abs(d["z"][k] - z0[k]) / dx), float(np.hypot(d["u"], d["w"]).max()),
@@ -108,7 +108,7 @@ def thin_wall(device, size, ghosts, dx_per_s):
                          output_every=1.0)
     sim = Simulation(sc, device=device, use_graph=USE_GRAPH)
     wall = time.time()
-    sim.run(progress=False)
+    sim.run()
     wall = time.time() - wall
     pr = sim.probes()
     t = pr["pressure"]["t"]
@@ -180,7 +180,7 @@ def wave_flume(device, size, T, h, H, second_order, dx=None, L=None, depths=(2, 
                          gauges_in_depths=",".join(str(d) for d in depths), probe_every=T / 40, output_every=0.5)
     sim = Simulation(sc, device=device, use_graph=USE_GRAPH)
     wall = time.time()
-    sim.run(progress=False)
+    sim.run()
     wall = time.time() - wall
     gz = sim.probes()["gauges"]
     t = gz["t"]

@@ -9,8 +9,8 @@
 __version__ = "0.1.0"
 
 from .errors import InputError, RunError  # noqa: E402
-from .params import Numerics  # noqa: E402
-from .scene import Scene, load_scene  # noqa: E402
+from .numerics import Numerics  # noqa: E402
+from .scene import Scene, load_scene, parse_sets  # noqa: E402
 
 
 def __getattr__(name):
@@ -22,4 +22,4 @@ def __getattr__(name):
     raise AttributeError(name)
 
 
-__all__ = ["InputError", "RunError", "Numerics", "Scene", "load_scene", "Simulation", "__version__"]
+__all__ = ["InputError", "RunError", "Numerics", "Scene", "load_scene", "parse_sets", "Simulation", "__version__"]

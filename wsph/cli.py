@@ -16,16 +16,39 @@ import os
 import sys
 
 from .errors import InputError, RunError
+from .scene import parse_sets
 
 
-def _parse_sets(items) -> dict:
-    out = {}
-    for item in items or []:
-        if "=" not in item:
-            raise InputError(f"--set {item!r}: expected name=value")
-        k, v = item.split("=", 1)
-        out[k.strip()] = v.strip()
-    return out
+class ProgressDisplay:
+    """The command line's view of ``Simulation.run``'s progress (a ``progress`` callback): a tqdm
+    bar on stderr (simulated time, steps, steps/s, ETA), or with ``quiet`` one line per output
+    time."""
+
+    def __init__(self, name: str, quiet: bool = False):
+        self.name, self.quiet, self.bar = name, quiet, None
+
+    def __call__(self, p) -> None:
+        if self.quiet:
+            if p.record is not None:
+                r = p.record
+                print(f"t = {r['t']:.4f} s  steps {r['steps']}  dt {r['dt']:.3g} s  mass {r['mass']:.6g} kg",
+                      file=sys.stderr, flush=True)
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=p.t_end - p.t_start, unit="s", unit_scale=False, file=sys.stderr,
+                            dynamic_ncols=True, mininterval=0.5, desc=self.name, initial=0.0,
+                            bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.3f}/{total:.3f} s"
+                                       "{postfix} [elapsed {elapsed}, ETA {remaining}]",
+                            postfix="0 steps, 0 steps/s")
+        self.bar.set_postfix_str(f"{p.steps} steps, {p.steps_per_second:.0f} steps/s", refresh=False)
+        self.bar.update(max(min(p.t - p.t_start, self.bar.total) - self.bar.n, 0.0))  # redraws at most every mininterval
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
 
 
 def _positive_time(text):
@@ -107,7 +130,7 @@ def main(argv=None) -> int:
 
         t_end = _positive_time(getattr(args, "t_end", None))
         if args.command == "run":
-            scene = load_scene(args.scene, _strings=_parse_sets(args.set))
+            scene = load_scene(args.scene, _strings=parse_sets(args.set))
             if t_end is not None:
                 scene.t_end = t_end
             out = args.out or os.path.join("runs", scene.name)
@@ -115,7 +138,11 @@ def main(argv=None) -> int:
                              command=["wsph"] + list(argv if argv is not None else sys.argv[1:]))
         else:
             sim = Simulation.resume(args.folder, device=args.device, t_end=t_end)
-        record = sim.run(progress=not args.quiet, quiet=args.quiet)
+        display = ProgressDisplay(sim.scene.name, quiet=args.quiet)
+        try:
+            record = sim.run(progress=display)
+        finally:
+            display.close()
         _summary(sim, record)
         return 0
     except InputError as e:

@@ -29,8 +29,8 @@ from .kernels import fluid as kfluid
 from .kernels import integrate as kint
 from .kernels import reduce as kred
 from .neighbours import CellList, default_bounds
+from .numerics import Numerics
 from .solids import empty_solids
-from .params import Numerics
 
 #: RK4 stages after the first: (c of the next stage state, weight of this k)
 _RK4 = ((0.5, 1.0 / 6.0), (0.5, 2.0 / 6.0), (1.0, 2.0 / 6.0))
@@ -225,7 +225,6 @@ class FluidSolver:
 
     def _begin(self):
         self.cells.sort(self.state, self.x0, self.u0, self.rho0)  # also y_n into x0, u0, rho0
-        self.solids.begin_step(self.time, self.dt)
 
     def refresh_neighbours(self):
         """Re-sort by cell at the current positions (before measurements)."""

@@ -7,7 +7,7 @@ fluid region (solid outside), with some faces open (a free top, say).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -96,24 +96,6 @@ def line_intersection(a1, n1, a2, n2):
     if abs(np.linalg.det(m)) < 1e-12:
         return None
     return np.linalg.solve(m, np.array([a1 @ n1, a2 @ n2]))
-
-
-@dataclass
-class GhostSlots:
-    """Ghosts of one solid and their node slots, before upload to the device.
-
-    ref (G, 2), node (G, K, 2), normal (G, K, 2), sector (G, K) with -2 empty and
-    -1 any, sector_body (G,) (-1: single slot).
-    """
-
-    ref: np.ndarray
-    node: np.ndarray
-    normal: np.ndarray
-    sector: np.ndarray
-    sector_body: np.ndarray
-    body: int
-    no_slip: bool = False
-    info: dict = field(default_factory=dict)
 
 
 def lattice_in_box(lo, hi, dx, origin=(0.0, 0.0)) -> np.ndarray:

@@ -1,4 +1,4 @@
-"""Probes, patches, gauges and loads (DESIGN §3), evaluated on the device at probe times.
+"""Probes, patches, gauges and loads (docs/design.md, "Measurements"), evaluated on the device at probe times.
 
 * pressure probes: first-order MLS at points (Gaussian kernel, radius 3h). A probe
   on a face of a body (within dx/2) uses only the fluid of that face's sector, so
@@ -11,37 +11,13 @@
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import warp as wp
 
+from .bodies import Layout
 from .errors import InputError
+from .kernels import interpolation as kinterp
 from .kernels import measure as km
-
-
-@dataclass
-class ProbeSpec:
-    name: str
-    x: float
-    z: float
-
-
-@dataclass
-class PatchSpec:
-    name: str
-    box: tuple  # xmin, xmax, zmin, zmax
-
-
-@dataclass
-class GaugeSpec:
-    name: str
-    x: float
-
-
-@dataclass
-class LoadSpec:
-    body: str
 
 
 def _face_points(poly, k, dx):
@@ -55,8 +31,6 @@ def _face_points(poly, k, dx):
 class Measurements:
     """All of a scene's measurement points, uploaded once; ``sample()`` returns one row per group."""
 
-    MIN_NEIGHBOURS = 6
-    MIN_DET_RATIO = 1e-3
     #: probes with a Shepard sum below this are dry (p = 0): with the Gaussian kernel a flat free
     #: surface a distance d below a probe gives sum W V = erfc(d/h)/2, so a probe reads dry once
     #: the water is more than about 0.6 h = 0.8 dx away; a wetted face gives ~1/2, a corner ~1/4
@@ -116,8 +90,6 @@ class Measurements:
         return 0, -1
 
     def _wet_faces(self, b):
-        from .solids import Layout
-
         lay = Layout(self.scene.container, self.scene.bodies, self.scene.dx, self.num.r_cut)
         return lay.body_wet_faces(b)
 
@@ -146,7 +118,8 @@ class Measurements:
         if self.n_points:
             wp.launch(km.pressure_at_points, dim=self.n_points, device=self.device,
                       inputs=[sol.cells.cells, s.x, s.u, s.rho, s.mass, self.ref, self.body, self.sbody, self.sector,
-                              solids.solids, sol.prm, self.MIN_NEIGHBOURS, self.MIN_DET_RATIO, self.MIN_WET_WEIGHT],
+                              solids.solids, sol.prm, kinterp.MLS_MIN_NEIGHBOURS, kinterp.MLS_MIN_DET_RATIO,
+                              self.MIN_WET_WEIGHT],
                       outputs=[self.p, self.mode])
             p = self.p.numpy().astype(np.float64)
             offs = solids.solids.offset.numpy().astype(np.float64) if solids.n_ghosts else None

@@ -2,7 +2,7 @@
 
 ``CellList`` (fluid) keeps the particle arrays sorted by a fixed grid of square
 cells of side (R + skin) / reach over the scene's domain, re-sorted at the start of every
-RK4 step (``wsph.kernels.cells``): a neighbour query then reads three contiguous
+RK4 step (``kernels.neighbours``): a neighbour query then reads three contiguous
 index ranges, and neighbours are close in memory. Keys are sorted with
 ``wp.utils.radix_sort_pairs`` on the bits the cell count needs.
 
@@ -10,9 +10,6 @@ index ranges, and neighbours are close in memory. Keys are sorted with
 per group, fixed ghosts in the world frame and each moving body's ghosts in its own frame, so
 that no query radius has to grow with a body's stroke.
 
-``make_grid`` is a HashGrid over (x, z, 0) points with the cell size of its query radius
-(a query visits 3 x 3 cells); it hashes cell coordinates modulo its dimensions, so any extent
-works. Kept for tests and tools; the solver uses the cell lists.
 """
 from __future__ import annotations
 
@@ -22,7 +19,7 @@ import numpy as np
 import warp as wp
 
 from .errors import InputError
-from .kernels import cells as kcells
+from .kernels import neighbours as kneighbours
 
 #: at most this many cells per particle (4 bytes a cell); larger domains get larger cells
 MAX_CELLS_PER_PARTICLE = 64
@@ -67,7 +64,7 @@ class CellList:
         self.n = n
         self.n_cells = nx * nz
         self.key_bits = max(1, int(self.n_cells).bit_length())  # keys are < n_cells
-        c = kcells.CellGrid()
+        c = kneighbours.CellGrid()
         c.origin = wp.vec2(xmin, zmin)
         c.cell, c.inv_cell = cell, 1.0 / cell
         c.nx, c.nz, c.n_rows = nx, nz, 2 * int(reach) + 1
@@ -81,29 +78,16 @@ class CellList:
     def sort(self, state, x_out, u_out, rho_out):
         """Sort the particles by cell (stable: equal keys keep their order) and rebuild ``first``."""
         n, dev = self.n, self.device
-        wp.launch(kcells.cell_keys, dim=n, device=dev, inputs=[self.cells, state.x], outputs=[self.keys, self.order])
+        wp.launch(kneighbours.cell_keys, dim=n, device=dev, inputs=[self.cells, state.x], outputs=[self.keys, self.order])
         wp.utils.radix_sort_pairs(self.keys, self.order, n, end_bit=self.key_bits)
-        wp.launch(kcells.gather_particles, dim=n, device=dev,
+        wp.launch(kneighbours.gather_particles, dim=n, device=dev,
                   inputs=[self.order, state.x, state.u, state.rho, state.mass, state.ids],
                   outputs=[x_out, u_out, rho_out, self.mass_tmp, self.ids_tmp])
-        wp.launch(kcells.take_sorted, dim=n, device=dev,
+        wp.launch(kneighbours.take_sorted, dim=n, device=dev,
                   inputs=[x_out, u_out, rho_out, self.mass_tmp, self.ids_tmp],
                   outputs=[state.x, state.u, state.rho, state.mass, state.ids])
-        wp.launch(kcells.cell_first, dim=self.n_cells + 1, device=dev, inputs=[self.keys, n],
+        wp.launch(kneighbours.cell_first, dim=self.n_cells + 1, device=dev, inputs=[self.keys, n],
                   outputs=[self.cells.first])
-
-
-def make_grid(x: np.ndarray, cell: float, device, capacity: int | None = None) -> wp.HashGrid:
-    """A HashGrid sized for points x (N, 2) [m] with the given cell size [m], reserved for N."""
-    x = np.asarray(x, dtype=np.float64).reshape(-1, 2)
-    span = np.ptp(x, axis=0) if len(x) > 1 else np.zeros(2)
-    nx, nz = (int(math.ceil(s / cell)) + 3 for s in span)
-    cap = max(len(x), 4096)
-    while nx * nz > cap:
-        nx, nz = max(1, (nx + 1) // 2), max(1, (nz + 1) // 2)
-    grid = wp.HashGrid(nx, nz, 1, device=device)
-    grid.reserve(capacity or max(len(x), 1))
-    return grid
 
 
 def ghost_cells(ref: np.ndarray, group: np.ndarray, group_body, radius: float, device, reach: int = 2):
@@ -136,7 +120,7 @@ def ghost_cells(ref: np.ndarray, group: np.ndarray, group_body, radius: float, d
         kg = sk[sg == gi]
         base.append(sum(len(f) for f in first))
         first.append(start + np.searchsorted(kg, np.arange(nx * nz + 1), side="left"))
-    gc = kcells.GhostCells()
+    gc = kneighbours.GhostCells()
     gc.n_groups = len(group_body)
     gc.n_rows = 2 * int(reach) + 1
     f32 = lambda a: np.ascontiguousarray(a, dtype=np.float32)  # noqa: E731

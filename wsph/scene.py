@@ -6,7 +6,8 @@ imports it, checks the parameters against ``build``'s signature and returns the
 Scene, with ``scene.params`` holding every parameter actually used.
 
 Geometry and physics go in the Scene; numerics overrides go through
-``Scene.set_numerics`` and are checked against :class:`wsph.params.Numerics`.
+``Scene.set_numerics`` and are checked against :class:`wsph.numerics.Numerics`.
+Describing a scene imports no warp: only ``wsph.Simulation`` reaches the device.
 """
 from __future__ import annotations
 
@@ -19,8 +20,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .bodies import SLIP, BodySpec, ContainerSpec, Layout
 from .errors import InputError
-from .params import Numerics
+from .geometry import Polygon, lattice_in_box
+from .numerics import Numerics
 
 
 def _finite(name, v, positive=False):
@@ -44,6 +47,38 @@ class FluidBlock:
     p: np.ndarray
     label: str = "fluid"
     depth: np.ndarray | None = None  # hydrostatic depth below the surface [m], NaN where p is given
+
+
+@dataclass
+class ProbeSpec:
+    """A pressure probe at (x, z) [m]."""
+
+    name: str
+    x: float
+    z: float
+
+
+@dataclass
+class PatchSpec:
+    """A box (xmin, xmax, zmin, zmax) [m] whose fluid particles' mean pressure is recorded."""
+
+    name: str
+    box: tuple
+
+
+@dataclass
+class GaugeSpec:
+    """A wave gauge at x [m]."""
+
+    name: str
+    x: float
+
+
+@dataclass
+class LoadSpec:
+    """Force and moment on the body named ``body``."""
+
+    body: str
 
 
 @dataclass
@@ -174,9 +209,6 @@ class Scene:
     def set_container(self, vertices, open_faces=(), slip="free") -> "Scene":
         """The fluid region: inside of the polygon ``vertices``; ``open_faces`` (indices of
         the edges vertices[k] -> vertices[k+1], counter-clockwise) carry no wall."""
-        from .geometry import Polygon
-        from .solids import ContainerSpec
-
         poly = Polygon(vertices)
         for k, (a, b) in enumerate(zip(poly.a, poly.b)):
             if k in tuple(open_faces):
@@ -188,8 +220,8 @@ class Scene:
                         f"container wall {name} = {a[axis]:.6g} m is not on the particle lattice (a multiple of "
                         f"dx = {self.dx:.6g} m): the ghosts and the fluid would not be dx/2 from it; use "
                         f"scene.snap({a[axis]:.6g}) = {self.snap(a[axis]):.6g}")
-        if slip not in ("free", "no"):
-            raise InputError(f"container slip must be 'free' or 'no', got {slip!r}")
+        if slip not in SLIP:
+            raise InputError(f"container slip must be one of {SLIP}, got {slip!r}")
         self.container = ContainerSpec(poly, tuple(int(k) for k in open_faces), slip)
         return self
 
@@ -208,9 +240,6 @@ class Scene:
 
     def body(self, name, vertices, ghosts="auto", slip="free", motion=None, wet_faces=None) -> "Scene":
         """A convex solid body (any orientation). ghosts: "auto" | "multi" | "classical"."""
-        from .geometry import Polygon
-        from .solids import BodySpec
-
         if any(b.name == name for b in self.bodies):
             raise InputError(f"two bodies are named {name!r}")
         self.bodies.append(BodySpec(str(name), Polygon(vertices), ghosts, slip, motion, wet_faces))
@@ -240,8 +269,6 @@ class Scene:
 
     def probe(self, name, x, z) -> "Scene":
         """A pressure probe (MLS at the point); on a body face it sees that face's side only."""
-        from .measure import ProbeSpec
-
         self.probes.append(ProbeSpec(self._new_name(name), _finite("probe x", x), _finite("probe z", z)))
         return self
 
@@ -262,22 +289,16 @@ class Scene:
 
     def patch(self, name, x0, x1, z0, z1) -> "Scene":
         """Mean pressure of the fluid particles inside the box (the paper's rear-deck pressure)."""
-        from .measure import PatchSpec
-
         self.patches.append(PatchSpec(self._new_name(name), (float(x0), float(x1), float(z0), float(z1))))
         return self
 
     def gauge(self, name, x) -> "Scene":
         """A wave gauge: free-surface elevation above z_SWL at x [m]."""
-        from .measure import GaugeSpec
-
         self.gauges.append(GaugeSpec(self._new_name(name), _finite("gauge x", x)))
         return self
 
     def load(self, body) -> "Scene":
         """Force and moment on ``body`` (and per face) from the pressure on its wetted faces."""
-        from .measure import LoadSpec
-
         self.loads.append(LoadSpec(str(body)))
         return self
 
@@ -310,16 +331,14 @@ class Scene:
         Walls placed on multiples of dx then sit dx/2 from the nearest particles,
         and ghost lattices continue the fluid's.
         """
-        from .geometry import lattice_in_box
-
         pts = lattice_in_box((x0, z0), (x1, z1), self.dx)
         if len(pts) == 0:
             raise InputError(f"fluid block [{x0}, {x1}] x [{z0}, {z1}] holds no particle at dx = {self.dx}")
         return pts
 
-    def fluid_block(self, x0, x1, z0, z1, velocity=(0.0, 0.0), hydrostatic=True, surface=None, rho0=1000.0,
+    def fluid_block(self, x0, x1, z0, z1, velocity=(0.0, 0.0), hydrostatic=True, surface=None,
                     label="block", carve=True) -> "Scene":
-        """A rectangle of water; hydrostatic pressure rho0 g (surface - z) if asked (surface: z1).
+        """A rectangle of water, hydrostatic below ``surface`` (default z1) if asked (``add_fluid``).
 
         carve: leave out the lattice points inside the bodies added so far.
         """
@@ -428,8 +447,6 @@ class Scene:
                 k = np.flatnonzero(into)[0]
                 raise InputError(f"{int(into.sum())} fluid particle(s) overlap body '{b.name}', "
                                  f"e.g. ({x[k, 0]:.4g}, {x[k, 1]:.4g}): remove the fluid there")
-        from .solids import Layout
-
         num = self.numerics()
         lay = Layout(self.container, self.bodies, self.dx, num.r_cut)
         for b in self.bodies:
@@ -444,6 +461,18 @@ class Scene:
 
 
 # -- loading scene scripts -------------------------------------------------------
+def parse_sets(items) -> dict:
+    """``["name=value", ...]`` (the ``--set`` options of the CLI and the tools) -> {name: "value"};
+    the values stay text, converted to each parameter's type by ``load_scene``."""
+    out = {}
+    for item in items or []:
+        if "=" not in item:
+            raise InputError(f"--set {item!r}: expected name=value")
+        k, v = item.split("=", 1)
+        out[k.strip()] = v.strip()
+    return out
+
+
 def scene_parameters(build) -> dict:
     """name -> default of build's keyword parameters."""
     out = {}

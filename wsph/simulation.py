@@ -23,12 +23,37 @@ import os
 import platform
 import sys
 import time as wallclock
+from dataclasses import dataclass
 
 import numpy as np
 
+from .bodies import penetration
 from .errors import InputError, RunError
 from .run_folder import RunFolder
 from .scene import Scene, load_scene
+
+
+@dataclass
+class Progress:
+    """What ``Simulation.run`` hands its ``progress`` callback: after every chunk of steps
+    (``record`` None) and at every output time (``record``: that time's log.jsonl line).
+
+    t, t_start, t_end   simulated time now, at the start of this run() call, at its end [s]
+    steps, steps_start  RK4 steps so far, and at the start of this run() call
+    wall_s              wall time since the start of this run() call [s]
+    """
+
+    t: float
+    t_start: float
+    t_end: float
+    steps: int
+    steps_start: int
+    wall_s: float
+    record: dict | None = None
+
+    @property
+    def steps_per_second(self) -> float:
+        return (self.steps - self.steps_start) / max(self.wall_s, 1e-9)
 
 
 def _versions() -> dict:
@@ -87,7 +112,7 @@ class Simulation:
         if scene.container is not None or scene.bodies:
             from .solids import build_solids
 
-            solids = build_solids(scene.container, scene.bodies, self.numerics, self.device, scene.t_end)
+            solids = build_solids(scene.container, scene.bodies, self.numerics, self.device)
         self.solver = FluidSolver(self.numerics, x, u, rho, mass=rho * scene.dx**2, device=self.device,
                                   solids=solids, use_graph=use_graph, bounds=scene.domain)
         if _resume is None:
@@ -277,8 +302,12 @@ class Simulation:
                            t=t, ids=[b[0] for b in bad], positions=[b[2] for b in bad], checkpoint=kept)
 
     # -- the loop ----------------------------------------------------------------------------
-    def run(self, t_end=None, progress=True, quiet=False):
-        """Run to t_end (default: the scene's) writing outputs; returns the last log record."""
+    def run(self, t_end=None, progress=None):
+        """Run to t_end (default: the scene's) writing outputs; returns the last log record.
+
+        ``progress``: a callable taking a ``Progress``, called after every chunk of steps and at
+        every output time (the CLI's progress bar and ``--quiet`` lines); None: silent.
+        """
         if t_end is not None:
             if not (isinstance(t_end, (int, float)) and not isinstance(t_end, bool)
                     and math.isfinite(t_end) and t_end > 0):
@@ -297,66 +326,46 @@ class Simulation:
         self._fig_times = self._figure_times(t_end)
         wall_start = wallclock.time()
         last_wall_ckpt = [wall_start]
+        steps0 = sol.step_count
+
+        def report(t, steps, record=None):
+            if progress is not None:
+                progress(Progress(t, t0, t_end, steps, steps0, wallclock.time() - wall_start, record))
+
         record = None
         self._check()
         if sol.step_count == 0 and self._last_output_t is None:
             self._sample_probes()
             record = self._write_outputs(wall_start)
-            if quiet:
-                self._print_record(record)
+            report(record["t"], record["steps"], record)
         if self.folder is not None and not self.folder.checkpoints():
             self._checkpoint(t_end)  # the initial state: a failure or a kill always has one to go back to
             last_wall_ckpt[0] = wallclock.time()
-        bar = self._progress(t0, t_end) if progress and not quiet else None
-        steps0 = sol.step_count
 
         def on_chunk(t, steps):
-            if bar is not None:
-                rate = (steps - steps0) / max(wallclock.time() - wall_start, 1e-9)
-                bar.set_postfix_str(f"{steps} steps, {rate:.0f} steps/s", refresh=False)
-                bar.update(max(min(t - t0, bar.total) - bar.n, 0.0))  # redraws at most every mininterval
+            report(t, steps)
             self._check()
             if self.folder is not None and wallclock.time() - last_wall_ckpt[0] > self.scene.checkpoint_every_wall:
                 self._checkpoint(t_end)
                 last_wall_ckpt[0] = wallclock.time()
 
-        try:
-            for t_out, is_output, is_probe in self._targets(t_end, t0):
-                sol.advance_to(t_out, callback=on_chunk)
-                self._check()
-                if is_probe:
-                    self._sample_probes()
-                if not is_output:
-                    continue
-                record = self._write_outputs(wall_start)
-                if quiet:
-                    self._print_record(record)
-                if self._ckpt_next is not None and record["t"] >= self._ckpt_next - 1e-12:
-                    while self._ckpt_next <= record["t"] + 1e-12:
-                        self._ckpt_next += self.scene.checkpoint_every_sim
-                    self._checkpoint(t_end)
-                    last_wall_ckpt[0] = wallclock.time()
-        finally:
-            if bar is not None:
-                bar.close()
+        for t_out, is_output, is_probe in self._targets(t_end, t0):
+            sol.advance_to(t_out, callback=on_chunk)
+            self._check()
+            if is_probe:
+                self._sample_probes()
+            if not is_output:
+                continue
+            record = self._write_outputs(wall_start)
+            report(record["t"], record["steps"], record)
+            if self._ckpt_next is not None and record["t"] >= self._ckpt_next - 1e-12:
+                while self._ckpt_next <= record["t"] + 1e-12:
+                    self._ckpt_next += self.scene.checkpoint_every_sim
+                self._checkpoint(t_end)
+                last_wall_ckpt[0] = wallclock.time()
         if self.folder is not None and self._last_ckpt_steps != sol.step_count:
             self._checkpoint(t_end)  # (a checkpoint at this very step also saved the USD file)
         return record
-
-    @staticmethod
-    def _print_record(record):
-        """The --quiet line of one output time (stderr, like the progress bar)."""
-        print(f"t = {record['t']:.4f} s  steps {record['steps']}  dt {record['dt']:.3g} s  "
-              f"mass {record['mass']:.6g} kg", file=sys.stderr, flush=True)
-
-    def _progress(self, t0, t_end):
-        from tqdm import tqdm
-
-        return tqdm(total=t_end - t0, unit="s", unit_scale=False, file=sys.stderr, dynamic_ncols=True,
-                    bar_format="{desc}: {percentage:3.0f}%|{bar}| t = {n:.3f}/{total:.3f} s"
-                               "{postfix} [elapsed {elapsed}, ETA {remaining}]",
-                    mininterval=0.5, postfix="0 steps, 0 steps/s",
-                    desc=self.scene.name, initial=0.0)
 
     # -- results ------------------------------------------------------------------------------
     @property
@@ -368,21 +377,10 @@ class Simulation:
         return self.solver.fluid()
 
     def particles_inside_solids(self, depth: float = 0.0, fluid: dict | None = None) -> int:
-        """Fluid particles more than ``depth`` [m] inside a solid: outside the container (beyond
-        its walls, not its open faces' side) or inside a body at its current position.
+        """Fluid particles more than ``depth`` [m] inside a solid (``wsph.bodies.penetration``:
+        beyond the container's walls, or inside a body at its current position).
         ``fluid``: the current ``fluid()`` arrays, if the caller has them already."""
         d = fluid if fluid is not None else self.fluid()
-        x = np.c_[d["x"], d["z"]]
-        sc = self.scene
-        bad = np.zeros(len(x), bool)
-        if sc.container is not None:
-            poly = sc.container.polygon
-            walls = [k for k in range(poly.n_faces) if k not in sc.container.open_faces]
-            outside = ~poly.contains(x, tol=0.0)
-            beyond = np.max(poly.signed(x)[:, walls], axis=1) > depth if walls else np.zeros(len(x), bool)
-            bad |= outside & beyond
-        offs = self.solver.solids.solids.offset.numpy() if self.solver.solids.n_ghosts else None
-        for i, b in enumerate(sc.bodies):
-            xb = x - (offs[i + 1] if offs is not None else 0.0)
-            bad |= np.all(b.polygon.signed(xb) < -depth, axis=1)
-        return int(bad.sum())
+        offsets = self.solver.solids.solids.offset.numpy() if self.solver.solids.n_ghosts else None
+        dist, _ = penetration(np.c_[d["x"], d["z"]], self.scene.container, self.scene.bodies, offsets)
+        return int(np.sum(dist > depth))

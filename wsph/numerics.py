@@ -165,7 +165,7 @@ class Numerics:
 
     def kernel_params(self):
         """The ``FluidParams`` struct the kernels read (needs c0 resolved)."""
-        from .kernels.params import FluidParams
+        from .kernels.numerics import FluidParams
 
         if self.c0 is None:
             raise InputError("numerics: c0 is not resolved; call with_sound_speed first")
@@ -191,7 +191,7 @@ class Numerics:
         return prm
 
     def step_control(self):
-        from .kernels.params import StepControl
+        from .kernels.numerics import StepControl
 
         ctl = StepControl()
         ctl.cfl_acoustic = self.cfl_acoustic

@@ -1,0 +1,188 @@
+"""Interpolation of the fluid at a point: first-order MLS with a Shepard fallback (Marrone et
+al. 2011, sec. 3), and the Shepard sum sum_j W(x - x_j) V_j.
+
+Used alike by the ghosts' nodes (``ghosts.update_ghosts``) and by the pressure probes and wave
+gauges (``measure``). A sum may be restricted to the fluid of one sector of a body, so that the
+nodes and probes of a thin body see one side only (``bodies.in_sector``).
+"""
+import warp as wp
+
+# forward-only solver kernels: no adjoint code (half the compile time)
+wp.set_module_options({"enable_backward": False})
+
+from .bodies import Solids, in_sector
+from .equations import state_equation
+from .neighbours import CellGrid, row_span
+from .numerics import FluidParams
+from .smoothing import kernel_w
+
+#: MLS needs at least this many fluid neighbours, and det A / (A00 A11 A22) above this ratio;
+#: otherwise the Shepard value is used (``mls_solve``)
+MLS_MIN_NEIGHBOURS = wp.constant(6)
+MLS_MIN_DET_RATIO = wp.constant(1.0e-3)
+
+#: interpolation modes written per point (diagnostics: MLS fallback counts)
+MODE_MLS = wp.constant(0)
+MODE_SHEPARD = wp.constant(1)
+MODE_DRY = wp.constant(2)
+
+
+@wp.func
+def shepard_partial(xp: wp.vec2, cells: CellGrid, x: wp.array(dtype=wp.vec2), rho: wp.array(dtype=float),
+                    mass: wp.array(dtype=float), sector_body: int, sector: int, solids: Solids,
+                    prm: FluidParams, lane: int, stride: int) -> wp.vec2:
+    """(sum_j W(xp - x_j) V_j, min_j |xp - x_j|^2) over every ``stride``-th candidate from ``lane`` of
+    each row: the share of one of ``stride`` threads working on the same point."""
+    acc = float(0.0)
+    r2_min = float(1.0e30)
+    for row in range(cells.n_rows):
+        span = row_span(cells, xp, row, prm.r_search)
+        for j in range(span[0] + lane, span[1], stride):
+            d = x[j] - xp
+            r2 = wp.dot(d, d)
+            if r2 < prm.r_cut2:
+                if in_sector(x[j], sector_body, sector, solids):
+                    acc += kernel_w(r2, prm) * mass[j] / rho[j]
+                    r2_min = wp.min(r2_min, r2)
+    return wp.vec2(acc, r2_min)
+
+
+@wp.func
+def shepard_weight(xp: wp.vec2, cells: CellGrid, x: wp.array(dtype=wp.vec2), rho: wp.array(dtype=float),
+                   mass: wp.array(dtype=float), sector_body: int, sector: int, solids: Solids,
+                   prm: FluidParams) -> wp.vec2:
+    """(sum_j W(xp - x_j) V_j, min_j |xp - x_j|^2) over the fluid within R of xp in (sector_body, sector)."""
+    return shepard_partial(xp, cells, x, rho, mass, sector_body, sector, solids, prm, 0, 1)
+
+
+@wp.struct
+class MlsSums:
+    """Moment sums of the first-order MLS at a point (``mls_sums``): A = sum W b b^T V_j and
+    sum W b f_j V_j for f = p, u, w, the neighbour count and the nearest squared distance."""
+
+    a: wp.mat33
+    bp: wp.vec3
+    bu: wp.vec3
+    bw: wp.vec3
+    count: int
+    r2_min: float
+
+
+@wp.struct
+class Interpolated:
+    """Result of an MLS interpolation at a point: value, gradient, velocity, mode."""
+
+    p: float
+    grad_p: wp.vec2
+    u: wp.vec2
+    mode: int
+    weight: float
+    r2_min: float
+
+
+@wp.func
+def empty_mls_sums() -> MlsSums:
+    """Moment sums over no neighbour (a dry point)."""
+    out = MlsSums()
+    out.a = wp.mat33(0.0)
+    out.bp = wp.vec3(0.0)
+    out.bu = wp.vec3(0.0)
+    out.bw = wp.vec3(0.0)
+    out.count = 0
+    out.r2_min = 1.0e30
+    return out
+
+
+@wp.func
+def mls_sums(
+    xn: wp.vec2,
+    cells: CellGrid,
+    x: wp.array(dtype=wp.vec2),
+    u: wp.array(dtype=wp.vec2),
+    rho: wp.array(dtype=float),
+    mass: wp.array(dtype=float),
+    sector_body: int,
+    sector: int,
+    solids: Solids,
+    prm: FluidParams,
+    lane: int,
+    stride: int,
+) -> MlsSums:
+    """The MLS moment sums at xn over every ``stride``-th fluid candidate from ``lane`` of each row
+    (lane 0, stride 1: all of them), fluid of (sector_body, sector) within R only."""
+    out = empty_mls_sums()
+    for row in range(cells.n_rows):
+        span = row_span(cells, xn, row, prm.r_search)
+        for j in range(span[0] + lane, span[1], stride):
+            d = x[j] - xn
+            r2 = wp.dot(d, d)
+            if r2 < prm.r_cut2:
+                if in_sector(x[j], sector_body, sector, solids):
+                    wv = kernel_w(r2, prm) * mass[j] / rho[j]
+                    b = wp.vec3(1.0, d[0], d[1])
+                    out.a += wp.outer(b, b) * wv
+                    pj = state_equation(rho[j], prm)
+                    out.bp += b * (wv * pj)
+                    out.bu += b * (wv * u[j][0])
+                    out.bw += b * (wv * u[j][1])
+                    out.count += 1
+                    out.r2_min = wp.min(out.r2_min, r2)
+    return out
+
+
+@wp.func
+def mls_solve(sums: MlsSums, min_neighbours: int, min_det_ratio: float) -> Interpolated:
+    """First-order MLS of p and u from the moment sums (Marrone et al. 2011, sec. 3).
+
+    Basis b = (1, x_j - x_n, z_j - z_n), moment matrix A = sum W b b^T V_j; the
+    coefficients A^-1 sum W b f_j V_j give the value and the gradient. Where A is
+    ill-conditioned (det A / (A00 A11 A22) < min_det_ratio) or fewer than
+    min_neighbours fluid particles are found, Shepard (zeroth order) is used; with
+    none at all the point is dry (p = 0, u = 0).
+    """
+    a = sums.a
+    out = Interpolated()
+    out.weight = a[0, 0]
+    out.r2_min = sums.r2_min
+    out.grad_p = wp.vec2(0.0, 0.0)
+    if sums.count == 0 or a[0, 0] <= 0.0:
+        out.p = 0.0
+        out.u = wp.vec2(0.0, 0.0)
+        out.mode = MODE_DRY
+        return out
+    scale = a[0, 0] * a[1, 1] * a[2, 2]
+    det = wp.determinant(a)
+    if sums.count >= min_neighbours and scale > 0.0 and det > min_det_ratio * scale:
+        inv = wp.inverse(a)
+        cp = inv * sums.bp
+        out.p = cp[0]
+        out.grad_p = wp.vec2(cp[1], cp[2])
+        out.u = wp.vec2((inv * sums.bu)[0], (inv * sums.bw)[0])
+        out.mode = MODE_MLS
+    else:
+        out.p = sums.bp[0] / a[0, 0]
+        out.u = wp.vec2(sums.bu[0] / a[0, 0], sums.bw[0] / a[0, 0])
+        out.mode = MODE_SHEPARD
+    return out
+
+
+@wp.func
+def mls_interpolate(
+    xn: wp.vec2,
+    cells: CellGrid,
+    x: wp.array(dtype=wp.vec2),
+    u: wp.array(dtype=wp.vec2),
+    rho: wp.array(dtype=float),
+    mass: wp.array(dtype=float),
+    sector_body: int,
+    sector: int,
+    solids: Solids,
+    prm: FluidParams,
+    min_neighbours: int,
+    min_det_ratio: float,
+) -> Interpolated:
+    """First-order MLS of p and u at xn from fluid within R (``mls_sums`` then ``mls_solve``), one
+    thread per point. Only fluid in (sector_body, sector) counts, so nodes and probes of thin
+    bodies see one side only."""
+    return mls_solve(mls_sums(xn, cells, x, u, rho, mass, sector_body, sector, solids, prm, 0, 1),
+                     min_neighbours, min_det_ratio)

@@ -1,0 +1,146 @@
+"""Solids as the scene describes them: the container, convex bodies, and the rules that follow
+from their geometry alone (warp-free; the device side is ``wsph.solids``).
+
+* ``ContainerSpec``, ``BodySpec``: what ``Scene.set_container`` and ``Scene.body`` record.
+* ``Layout``: the fluid-region test, the wetted faces of a body and the ghost kind each body gets
+  (docs/design.md, "Ghost kinds"): ``ghosts="auto"`` is multi-node for static bodies and for
+  moving bodies thinner than 2R with water on opposite faces, classical otherwise; classical
+  ghosts on a thin body with water on both sides are refused before any step.
+* ``penetration``: how deep fluid particles are inside the solids (the one definition used by the
+  run log, the validation and the paper-case reports).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InputError
+from .geometry import Polygon, line_intersection
+
+GHOST_MODES = ("auto", "multi", "classical")
+SLIP = ("free", "no")
+
+
+@dataclass
+class ContainerSpec:
+    """The fluid region: inside of ``polygon``; ``open_faces`` carry no ghosts (a free top)."""
+
+    polygon: Polygon
+    open_faces: tuple = ()
+    slip: str = "free"
+
+
+@dataclass
+class BodySpec:
+    """A convex solid. ``wet_faces`` (indices) overrides the automatic wetted-face test."""
+
+    name: str
+    polygon: Polygon
+    ghosts: str = "auto"
+    slip: str = "free"
+    motion: object = None
+    wet_faces: tuple | None = None
+
+    def __post_init__(self):
+        if self.ghosts not in GHOST_MODES:
+            raise InputError(f"body '{self.name}': ghosts must be one of {GHOST_MODES}, got {self.ghosts!r}")
+        if self.slip not in SLIP:
+            raise InputError(f"body '{self.name}': slip must be one of {SLIP}, got {self.slip!r}")
+        if not self.polygon.is_convex():
+            raise InputError(f"body '{self.name}': the polygon must be convex (split it into convex bodies)")
+
+    @property
+    def thickness(self) -> float:
+        return self.polygon.min_width()
+
+
+class Layout:
+    """Geometry of a scene's solids and the fluid-region test used by every rule."""
+
+    def __init__(self, container: ContainerSpec | None, bodies: list, dx: float, r_cut: float):
+        self.container, self.bodies, self.dx, self.R = container, list(bodies), dx, r_cut
+        self.static = [b for b in self.bodies if b.motion is None]
+
+    def in_fluid(self, p, skip=None) -> np.ndarray:
+        """Inside the container and outside every static body (other than ``skip``)."""
+        p = np.asarray(p, dtype=np.float64).reshape(-1, 2)
+        ok = self.container.polygon.contains(p) if self.container else np.ones(len(p), bool)
+        for b in self.static:
+            if b is not skip:
+                ok &= ~np.all(b.polygon.signed(p) < 0, axis=1)
+        return ok
+
+    def body_wet_faces(self, b: BodySpec) -> np.ndarray:
+        poly = b.polygon
+        if b.wet_faces is not None:
+            wet = np.zeros(poly.n_faces, bool)
+            wet[list(b.wet_faces)] = True
+            return wet
+        probe = 0.5 * (poly.a + poly.b) + 0.5 * self.dx * poly.normals
+        return self.in_fluid(probe, skip=b)
+
+    def wet_on_opposite_sides(self, b: BodySpec) -> bool:
+        """Water on two faces whose normals oppose (a plate, a wall): thinness matters."""
+        n = b.polygon.normals[self.body_wet_faces(b)]
+        return bool(len(n) > 1 and np.min(n @ n.T) < -0.5)
+
+    def body_mode(self, b: BodySpec) -> str:
+        s = b.thickness
+        thin = s < 2 * self.R - 1e-9 * self.dx and self.wet_on_opposite_sides(b)
+        if b.ghosts == "classical" and thin:
+            raise InputError(
+                f"body '{b.name}' is {s:.6g} m thick, thinner than two kernel radii 2R = {2 * self.R:.6g} m at "
+                f"dx = {self.dx:.6g} m: classical ghosts need dx <= {s / 8:.6g} m (s/8); use ghosts='multi' or 'auto'")
+        if b.ghosts == "auto":
+            # static bodies: multi-node whatever their thickness (DESIGN §2: single-node behaviour
+            # away from the corners follows from the geometry). At a convex corner a single node
+            # across the nearest face leaves the ghosts of a dry face without support for the
+            # water on the other face, which then flows into the body (tools/corner_jet.py: 3.55 dx
+            # deep with classical ghosts, 0.75 dx with multi-node, 10 dx thick). Moving bodies
+            # (the piston) keep the classical rule when thick.
+            return "multi" if thin or b.motion is None else "classical"
+        return b.ghosts
+
+    # -- junction images ----------------------------------------------------------------
+    def junction_slots(self, p, face_a, face_n, body_index, body):
+        """Images of ghost p through the corners where the container face meets each wet face of ``body``."""
+        out = []
+        wet = self.body_wet_faces(body)
+        for j in np.flatnonzero(wet):
+            c = line_intersection(face_a, face_n, body.polygon.a[j], body.polygon.normals[j])
+            if c is None:
+                continue
+            q = 2 * c - p
+            if self.in_fluid(q)[0] and int(np.argmax(body.polygon.signed(q)[0])) == j:
+                nn = (q - p) / max(np.linalg.norm(q - p), 1e-30)
+                out.append((q, nn, int(j)))
+        return out
+
+
+def penetration(x, container: ContainerSpec | None, bodies, offsets=None) -> tuple[np.ndarray, np.ndarray]:
+    """How far each point of x (N, 2) [m] is inside a solid: (depth (N,) [m], solid (N,) int).
+
+    depth > 0 is the distance behind the nearest face of the solid the point is in: for a convex
+    body -max_k (x - a_k) . n_k at its current position (``offsets`` (B + 1, 2): displacement of
+    each body from its reference, index 0 the container, as ``Solids.offset``); for the container
+    the distance beyond its walls (not its open faces) of a point outside it. solid is -1 for a
+    point in the fluid region, 0 for the container, k for body k (1-based, scene order). Where
+    solids overlap, the deepest counts. depth is 0 where solid is -1.
+    """
+    x = np.asarray(x, dtype=np.float64).reshape(-1, 2)
+    depth = np.zeros(len(x))
+    solid = np.full(len(x), -1, dtype=np.int64)
+    if container is not None:
+        poly = container.polygon
+        walls = [k for k in range(poly.n_faces) if k not in container.open_faces]
+        if walls:
+            beyond = np.max(poly.signed(x)[:, walls], axis=1)
+            out = ~poly.contains(x, tol=0.0) & (beyond > 0)
+            depth[out], solid[out] = beyond[out], 0
+    for i, b in enumerate(bodies):
+        xb = x - (np.asarray(offsets[i + 1], dtype=np.float64) if offsets is not None else 0.0)
+        d = -np.max(b.polygon.signed(xb), axis=1)
+        deeper = (d > 0) & (d > depth)
+        depth[deeper], solid[deeper] = d[deeper], i + 1
+    return depth, solid
