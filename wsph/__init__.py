@@ -8,6 +8,31 @@
 """
 __version__ = "0.1.0"
 
+
+def _kernels_of_a_source_checkout():
+    """Installed, ``wsph.kernels`` is the top-level ``kernels/`` folder (pyproject.toml's package-dir).
+    Imported from a source checkout (the repository root on sys.path: ``python -m tools...`` from the
+    root, or PYTHONPATH on a machine without an install), that folder is mapped here, once: the one
+    way tools, tests and the GPU machine reach the package (docs/design.md, "Architecture")."""
+    import importlib.util
+    import os
+    import sys
+
+    if "wsph.kernels" in sys.modules or importlib.util.find_spec("wsph.kernels") is not None:
+        return
+    path = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "kernels")
+    spec = importlib.util.spec_from_file_location("wsph.kernels", os.path.join(path, "__init__.py"),
+                                                  submodule_search_locations=[path])
+    if spec is None:
+        return  # no kernels/ beside wsph/: the import of a kernel module will say so
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["wsph.kernels"] = module
+    spec.loader.exec_module(module)  # warp-free: the package's docstring only
+    globals()["kernels"] = module
+
+
+_kernels_of_a_source_checkout()
+
 from .errors import InputError, RunError  # noqa: E402
 from .numerics import Numerics  # noqa: E402
 from .scene import Scene, load_scene, parse_sets  # noqa: E402
