@@ -164,25 +164,3 @@ def mls_solve(sums: MlsSums, min_neighbours: int, min_det_ratio: float) -> Inter
         out.u = wp.vec2(sums.bu[0] / a[0, 0], sums.bw[0] / a[0, 0])
         out.mode = MODE_SHEPARD
     return out
-
-
-@wp.func
-def mls_interpolate(
-    xn: wp.vec2,
-    cells: CellGrid,
-    x: wp.array(dtype=wp.vec2),
-    u: wp.array(dtype=wp.vec2),
-    rho: wp.array(dtype=float),
-    mass: wp.array(dtype=float),
-    sector_body: int,
-    sector: int,
-    solids: Solids,
-    prm: FluidParams,
-    min_neighbours: int,
-    min_det_ratio: float,
-) -> Interpolated:
-    """First-order MLS of p and u at xn from fluid within R (``mls_sums`` then ``mls_solve``), one
-    thread per point. Only fluid in (sector_body, sector) counts, so nodes and probes of thin
-    bodies see one side only."""
-    return mls_solve(mls_sums(xn, cells, x, u, rho, mass, sector_body, sector, solids, prm, 0, 1),
-                     min_neighbours, min_det_ratio)

@@ -6,7 +6,7 @@ wp.set_module_options({"enable_backward": False})
 
 from .bodies import ANY_SECTOR, Solids
 from .equations import state_equation
-from .interpolation import MODE_DRY, mls_interpolate, shepard_weight
+from .interpolation import MODE_DRY, mls_solve, mls_sums, shepard_weight
 from .neighbours import CellGrid
 from .numerics import FluidParams
 
@@ -38,8 +38,8 @@ def pressure_at_points(
     face the sum is about 1/2 (half the kernel), at a wetted corner about 1/4."""
     k = wp.tid()
     xp = ref[k] + solids.offset[body[k]]
-    res = mls_interpolate(xp, cells, x, u, rho, mass, sector_body[k], sector[k], solids, prm,
-                          min_neighbours, min_det_ratio)
+    res = mls_solve(mls_sums(xp, cells, x, u, rho, mass, sector_body[k], sector[k], solids, prm, 0, 1),
+                    min_neighbours, min_det_ratio)
     if res.weight < min_wet_weight:
         p_out[k] = 0.0
         mode_out[k] = MODE_DRY
