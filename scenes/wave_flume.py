@@ -11,13 +11,14 @@ import wsph
 from wsph.motion import PistonSine
 
 
-def build(h=0.3, T=1.0, H=0.03, L=4.0, dx=0.01, second_order=True, ramp_periods=2.0,
+def build(h=0.3, T=1.0, H=0.03, L=4.0, dx=0.01, second_order=True, ramp_periods=2.0, start="sine",
           gauges_in_depths="1,2,3,4,6,8", t_end=8.0, output_every=0.1, probe_every=0.02, diffusion="hybrid"):
     """h [m] depth, T [s] period, H [m] target height, L [m] flume length, dx [m] spacing,
-    gauges_in_depths: gauge distances from the paddle in units of h."""
-    motion = PistonSine.for_wave(H, T, h, second_order=second_order, ramp=ramp_periods * T)
+    start: the paddle's start ("sine" or "rest", ``wsph.motion.PistonSine``) with a ramp of
+    ramp_periods T, gauges_in_depths: gauge distances from the paddle in units of h."""
+    motion = PistonSine.for_wave(H, T, h, second_order=second_order, ramp=ramp_periods * T, start=start)
     scene = wsph.Scene(name="wave_flume", dx=dx, t_end=t_end, still_water=h)
-    back = 0.5 * motion.stroke + abs(motion.e2) + 8 * dx
+    back = 0.5 * motion.stroke + abs(motion.e2) + 8 * dx  # room behind the paddle for its backstroke
     L = scene.snap(L)  # the end wall on the lattice: dx/2 from the last particles
     top = scene.snap(2.0 * h)
     scene.set_container([(-back, 0.0), (L, 0.0), (L, top), (-back, top)], open_faces=(2, 3))

@@ -30,47 +30,92 @@ def _ramp(t, t_ramp):
     return r, dr, ddr
 
 
+#: how a periodic paddle starts (``PistonSine.start``)
+PISTON_STARTS = ("sine", "rest")
+
+
 @dataclass
 class PistonSine:
-    """x_p(t) = r(t) [(S0/2) sin(w t) + e2 sin(2 w t)], horizontal (DESIGN §2).
+    """A horizontal piston x_p(t) = r(t) f(t) with the periodic law X(t) = (S0/2) sin(w t) + e2 sin(2 w t)
+    and the smooth ramp r (docs/design.md, "Ghosts": moving bodies).
+
+    start "sine": f(t) = X(t). The paddle leaves x = 0 at its largest speed S0/2 w, which the
+              ramp (default two periods) softens.
+    start "rest": f(t) = X(t + t0) - X(t0), with t0 the phase where X has its minimum (X'(t0) = 0,
+              t0 = -T/4 for e2 = 0): the same periodic motion, started at one end of the stroke
+              at rest, so x(0) = 0 and v(0) = 0 without a ramp (default none). For e2 = 0,
+              f = (S0/2)(1 - cos w t): the paddle swings over [0, S0] and the steady crests come
+              T/4 later than with "sine".
 
     stroke     full stroke S0 [m]
     period     T [s]
-    ramp       start-up ramp duration [s] (default two periods)
+    ramp       start-up ramp duration [s], r = (1 - cos(pi t / ramp)) / 2 (default: 2 T for
+               "sine", 0 for "rest")
     e2         second-order (Madsen 1971) amplitude [m]; 0 for first order
+    start      "sine" or "rest"
     """
 
     stroke: float
     period: float
     ramp: float | None = None
     e2: float = 0.0
+    start: str = "sine"
 
     def __post_init__(self):
         if not (self.stroke > 0 and self.period > 0):
             raise InputError(f"piston: stroke and period must be > 0, got {self.stroke}, {self.period}")
+        if self.start not in PISTON_STARTS:
+            raise InputError(f"piston: start must be one of {PISTON_STARTS}, got {self.start!r}")
         if self.ramp is None:
-            self.ramp = 2.0 * self.period
+            self.ramp = 2.0 * self.period if self.start == "sine" else 0.0
+        if not (math.isfinite(self.ramp) and self.ramp >= 0):
+            raise InputError(f"piston: ramp must be >= 0 s, got {self.ramp}")
 
     @classmethod
-    def for_wave(cls, H, T, h, second_order=True, ramp=None, g=9.81) -> "PistonSine":
+    def for_wave(cls, H, T, h, second_order=True, ramp=None, start="sine", g=9.81) -> "PistonSine":
         """The stroke that makes waves of height H in depth h (Biesel), with Madsen's e2 if asked."""
         k = wave_number(T, h, g)
         stroke = H / biesel_height_to_stroke(k, h)
         e2 = madsen_second_order_amplitude(H, T, h, g) if second_order else 0.0
-        return cls(stroke=stroke, period=T, ramp=ramp, e2=e2)
+        return cls(stroke=stroke, period=T, ramp=ramp, e2=e2, start=start)
+
+    @property
+    def phase_time(self) -> float:
+        """t0 [s]: 0 for "sine"; for "rest" the time in (-T/2, 0] of X's minimum, where X' = a1 w
+        cos(w t) + 2 w e2 cos(2 w t) = 0 (Newton from -T/4; exactly -T/4 when e2 = 0)."""
+        if self.start == "sine":
+            return 0.0
+        a1, a2 = 0.5 * self.stroke, self.e2
+        theta = -0.5 * math.pi
+        for _ in range(50):  # X'(theta) / w and its derivative in theta
+            f = a1 * math.cos(theta) + 2 * a2 * math.cos(2 * theta)
+            df = -a1 * math.sin(theta) - 4 * a2 * math.sin(2 * theta)
+            step = f / df
+            theta -= step
+            if abs(step) < 1e-15:
+                break
+        return theta * self.period / (2 * math.pi)
 
     def table(self):
         """(step, span, wrap_start, wrap_period): after the ramp the motion repeats with period T."""
         start = math.ceil(self.ramp / self.period - 1e-9) * self.period
         return self.period / 2000.0, start + 2 * self.period, start, self.period
 
-    def sample(self, t):
-        t = np.asarray(t, dtype=np.float64)
+    def _law(self, t):
+        """X(t), X'(t), X''(t) of the periodic law."""
         w = 2 * math.pi / self.period
         a1, a2 = 0.5 * self.stroke, self.e2
         f = a1 * np.sin(w * t) + a2 * np.sin(2 * w * t)
         df = a1 * w * np.cos(w * t) + 2 * w * a2 * np.cos(2 * w * t)
         ddf = -a1 * w * w * np.sin(w * t) - 4 * w * w * a2 * np.sin(2 * w * t)
+        return f, df, ddf
+
+    def sample(self, t):
+        t = np.asarray(t, dtype=np.float64)
+        t0 = self.phase_time
+        f, df, ddf = self._law(t + t0)
+        if self.start == "rest":
+            f = f - self._law(np.float64(t0))[0]
         r, dr, ddr = _ramp(t, self.ramp)
         x = r * f
         v = dr * f + r * df
@@ -83,11 +128,15 @@ class PistonSine:
 class TimeSeries:
     """A user displacement series x(t) [m] at times t [s] (horizontal), held at its ends.
 
-    Velocity and acceleration are central differences of the series.
+    Velocity and acceleration are central differences of the series. ``ramp`` [s] > 0 multiplies
+    the series by the smooth ramp r(t) = (1 - cos(pi t / ramp)) / 2 over its first ``ramp``
+    seconds, so that a series that does not start at rest (x(0) or x'(0) not 0) does; 0 (default)
+    plays it as given.
     """
 
     t: np.ndarray
     x: np.ndarray
+    ramp: float = 0.0
 
     def __post_init__(self):
         self.t = np.asarray(self.t, dtype=np.float64)
@@ -96,6 +145,8 @@ class TimeSeries:
             raise InputError("time series: t and x must be 1-D of the same length (>= 3)")
         if np.any(np.diff(self.t) <= 0):
             raise InputError("time series: t must increase strictly")
+        if not (math.isfinite(self.ramp) and self.ramp >= 0):
+            raise InputError(f"time series: ramp must be >= 0 s, got {self.ramp}")
 
     def table(self):
         """Sampled at a quarter of the finest spacing over the series; held after its end."""
@@ -106,10 +157,14 @@ class TimeSeries:
         t = np.asarray(t, dtype=np.float64)
         v_s = np.gradient(self.x, self.t)
         a_s = np.gradient(v_s, self.t)
-        x = np.interp(t, self.t, self.x)
+        f = np.interp(t, self.t, self.x)
         inside = (t >= self.t[0]) & (t <= self.t[-1])
-        v = np.where(inside, np.interp(t, self.t, v_s), 0.0)
-        a = np.where(inside, np.interp(t, self.t, a_s), 0.0)
+        df = np.where(inside, np.interp(t, self.t, v_s), 0.0)
+        ddf = np.where(inside, np.interp(t, self.t, a_s), 0.0)
+        r, dr, ddr = _ramp(t - self.t[0], self.ramp)
+        x = r * f
+        v = dr * f + r * df
+        a = ddr * f + 2 * dr * df + r * ddf
         z = np.zeros_like(t)
         return np.c_[x, z], np.c_[v, z], np.c_[a, z]
 
