@@ -29,12 +29,14 @@ from wsph.motion import PistonSine
 SNAPSHOTS = (3.15, 3.27, 3.39, 3.45, 3.53)
 
 
-def build(dx=None, depth=0.65, L=9.0, stroke_half=0.25, T=2.0, ramp_periods=0.5, deck_length=0.61,
+def build(dx=None, depth=0.65, L=9.0, stroke_half=0.25, T=2.0, paddle_start="sine", ramp_periods=None,
+          deck_length=0.61,
           deck_thickness=0.0115, deck_top_above_swl=0.0525, deck_x=2.0, ghosts="auto", t_end=3.6,
           output_every=0.05, probe_every=0.005, diffusion="hybrid", density_band=0.3, c0=None,
           keep_out=False):
     """dx [m] (default deck_thickness / 4), depth [m], L [m] flume length, stroke_half [m] = S0/2,
-    T [s], deck_* [m] the deck's size and place, ghosts for the deck, density_band: the run stops
+    T [s], paddle_start "sine" (ramped sine) or "rest" ((S0/2)(1 - cos w t), ``wsph.motion.PistonSine``),
+    ramp_periods: the start-up ramp in periods (default 0.5 for "sine", none for "rest"), deck_* [m] the deck's size and place, ghosts for the deck, density_band: the run stops
     when a particle's |rho/rho0 - 1| exceeds it, c0 [m/s] sound speed (default 10 max(sqrt(g
     depth), 2 w S0/2) = 25.3 m/s), keep_out: put particles found inside the deck back on its
     faces after each step (``Numerics.keep_out``, not in the paper; off in the published run).
@@ -51,7 +53,9 @@ def build(dx=None, depth=0.65, L=9.0, stroke_half=0.25, T=2.0, ramp_periods=0.5,
     by itself keep water out of the deck. The default keeps the published run's c0.
     """
     dx = dx if dx is not None else deck_thickness / 4
-    motion = PistonSine(stroke=2 * stroke_half, period=T, ramp=ramp_periods * T)
+    if ramp_periods is None:
+        ramp_periods = 0.5 if paddle_start == "sine" else 0.0
+    motion = PistonSine(stroke=2 * stroke_half, period=T, ramp=ramp_periods * T, start=paddle_start)
     scene = wsph.Scene(name="horizontal_deck", dx=dx, t_end=t_end, still_water=depth,
                        expected_speed=2 * 3.1416 / T * stroke_half * 2, density_band=density_band)
     back = stroke_half + 8 * dx
