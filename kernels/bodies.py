@@ -1,4 +1,4 @@
-"""Bodies and their sectors as the kernels see them (the paper, Fig. 2; docs/design.md, "Solids").
+"""Bodies and their sectors as the kernels see them (the paper, Fig. 2; docs/design.md, "Ghosts").
 
 Index 0 is the container, bodies are 1..B in scene order. A convex body is its faces: a point
 a_k on each and the outward unit normal n_k, in the body's frame; ``Solids.offset`` moves the

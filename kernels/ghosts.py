@@ -212,7 +212,7 @@ def update_ghosts(
     min_neighbours: int,
     min_det_ratio: float,
 ):
-    """Refresh every node slot: MLS at the node, then the ghost's values (DESIGN §2).
+    """Refresh every node slot: MLS at the node, then the ghost's values (docs/design.md, "Ghosts").
 
     weight = min(uncovered share, wet share of the cell: node or foot in water, or a particle at
     the node or touching the wall at the foot).

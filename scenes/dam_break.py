@@ -1,4 +1,4 @@
-"""Dam break of a 2:1 water column (Martin & Moyce 1952, Table 2; shared/reference/dam_break.md).
+"""Dam break of a 2:1 water column (Martin & Moyce 1952, Table 2).
 
 Column of width a and height 2a against the left wall of a dry tank, released at
 t = 0. Compare the surge front Z = x_front / a with T = t sqrt(2 g / a).

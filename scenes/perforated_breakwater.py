@@ -53,7 +53,7 @@ def build(dx=None, s=0.018, depth=0.4, L=4.0, H=0.1, T=1.15, B=0.54, d2=0.04, op
     with the solver's 0.05 single particles by the openings' corners stopped the run at 5.0-6.5 s,
     at rho/rho0 - 1 down to -0.089 (H100 and H200, dx = s/4); with 0.15 it runs the 10 s, its
     largest deviation at the outputs -0.089, all of them at particles that have entered the
-    front-wall pieces; docs/open/paper-case-failures.md), keep_out: put particles found inside
+    front-wall pieces; docs/known-issues.md), keep_out: put particles found inside
     the front-wall pieces back on their faces after each step (``Numerics.keep_out``, not in the
     paper; off in the published run)."""
     dx = dx if dx is not None else s / 4

@@ -1,4 +1,4 @@
-"""A tank of still water: the hydrostatic check of the wall model (DESIGN §2, Antuono et al. 2012).
+"""A tank of still water: the hydrostatic check of the wall model (docs/design.md, "Ghosts"; Antuono et al. 2012).
 
 After many sqrt(H/g) the bottom pressure should be rho0 g H and particles should
 stay at rest; ``diffusion="mc"`` shows the Molteni-Colagrossi drift.

@@ -1,4 +1,4 @@
-"""A piston wave flume with gauges along it (DESIGN §2-3; shared/reference/waves.md).
+"""A piston wave flume with gauges along it (Biesel 1951; Madsen 1971).
 
 The piston stroke is chosen by Biesel's transfer function for the target wave
 height H; ``second_order=True`` adds Madsen's (1971) correction that suppresses the

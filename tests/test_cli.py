@@ -1,4 +1,4 @@
-"""The `wsph` command line (issue 3, item 2): run, resume, info, --quiet, the progress bar."""
+"""The `wsph` command line: run, resume, info, --quiet, the progress bar."""
 from __future__ import annotations
 
 import json

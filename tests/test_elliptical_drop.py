@@ -3,7 +3,7 @@
 Set-up (Monaghan 1994; Colagrossi & Landrini 2003): a circle of radius R0 = 1 m,
 square lattice dx = R0/n, velocity u = -A0 x, w = A0 z with A0 = 1 1/s, the exact
 initial pressure P0 (1 - r^2/R0^2) (no start-up acoustic wave), no gravity,
-c0 = 10 m/s = 10 x the initial max speed (DESIGN §1 rule). The drop is followed
+c0 = 10 m/s = 10 x the initial max speed (the rule of docs/design.md, "Model"). The drop is followed
 until b has grown by 50 % (t = time_of_major_axis(1.5) = 0.4274 s); the semi-axes
 are measured from the volume-weighted second moments, a = 2 sqrt(<x^2>),
 b = 2 sqrt(<z^2>), at 10 equally spaced times, and compared with
@@ -21,7 +21,7 @@ jumps stay far below Drho_A = 3 kg/m^3, so hybrid is delta everywhere).
 
 Tolerances and why:
 
-* semi-axes within 2 % (the brief's bound) - 4.5x the worst measured n = 20 error;
+* semi-axes within 2 % (the acceptance bound) - 4.5x the worst measured n = 20 error;
 * mass: never written by the solver, so the float32 masses must be bitwise the
   initial ones and their sum identical;
 * momentum: exactly zero in exact arithmetic (the pressure and viscous terms are
@@ -29,7 +29,7 @@ Tolerances and why:
   update is rounded to ~eps |u| (eps = 6e-8), independently per particle, so
   |P| random-walks as eps sqrt(4 S / N) M A0 R0 ~ 4e-8 M A0 R0 after S = 150
   RK4 steps of N = 1264 particles; we allow 1e-6 M A0 R0 (measured 5e-9);
-* density: |rho/rho0 - 1| <= 1 % (the weak-compressibility budget of DESIGN §1;
+* density: |rho/rho0 - 1| <= 1 % (the paper's weak-compressibility budget;
   the exact start is 0.5 %, measured peak 0.55 %);
 * convergence: e = max(err a, err b) drops from n = 20 to n = 40 with observed
   order p = log2(e20/e40) = 1.60 measured; we assert p > 0.5. It is not a clean

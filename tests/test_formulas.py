@@ -1,6 +1,6 @@
 """FluidSolver.rates() against an independent float64 numpy reference of paper eq. 1-9.
 
-The reference below is written from the equations (DESIGN.md §1 and the paper), not from
+The reference below is written from the equations (the paper's eq. 1-9 and docs/design.md, "Model"), not from
 the kernels: r_ji = r_j - r_i, grad_i W_ij = F_ij r_ji, F = 2 w_norm/h^2 exp(-r^2/h^2),
 W = w_norm (exp(-r^2/h^2) - e^-9) for r < R = 3h, V_j = m_j/rho_j, p = c0^2 (rho - rho0),
 

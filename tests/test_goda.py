@@ -1,4 +1,4 @@
-"""wsph.goda against numbers worked out by hand from shared/reference/goda.md.
+"""wsph.goda against numbers worked out by hand from the extended Goda formula (Goda 2000; Takahashi 2002).
 
 The hand numbers below are written out step by step (4 to 5 significant digits), so the test checks
 the formula's transcription, not the code against itself.
@@ -85,7 +85,7 @@ def test_mound_coefficients():
 
 
 def test_goda_md_regression_case():
-    """goda.md's regression case (Goda 2000, p. 140), extended formula with a_I = 0.3223:
+    """Goda's worked example (Goda 2000, p. 140), extended formula with a_I = 0.3223:
     p1 = 97644.84, p3 = 87211.93, p4 = 69674.10, pu = 65739.31 Pa.
 
     a* = a_I here (a2 = 0.315 < a_I whatever h_b: with H_1/3 = H_D/1.8 and slope 1/100, h_b = 10.32 m).

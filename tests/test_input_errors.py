@@ -1,4 +1,4 @@
-"""Errors (issue 3, item 5).
+"""Errors seen by the user (docs/design.md, "Contracts").
 
 Bad input stops before any step with one clear ``wsph: error:`` line naming the
 problem, exit code 2, and nothing written. A run that leaves the model's validity

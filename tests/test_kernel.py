@@ -349,8 +349,8 @@ def test_grad_w_analytic(dx):
 def test_kernel_tail_vanishes_at_r_with_its_derivatives_and_integrates_to_one(order, radius):
     """W = w_norm (exp(-s) - P(s)), s = r^2/h^2, P the Taylor polynomial of exp(-s) at (R/h)^2 to
     ``order``: W and dW/dr vanish at R (dW/dr only from order 1), the disc integral is 1, and the
-    device's W and grad W equal the float64 formula to float32 accuracy. Order 0 at R = 3h is the
-    shifted Gaussian of DESIGN §1, w_norm = 1/(pi h^2 (1 - 10 e^-9)) to float32."""
+    device's W and grad W equal the float64 formula to float32 accuracy. Order 0 at R = 3h is the paper's
+    shifted Gaussian, w_norm = 1/(pi h^2 (1 - 10 e^-9)) to float32."""
     num = Numerics(dx=0.01, c0=10.0, kernel_tail_order=order, kernel_radius_over_h=radius)
     h, R = num.h, num.r_cut
     if (order, radius) == (0, 3.0):

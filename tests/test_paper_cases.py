@@ -64,7 +64,7 @@ def test_perforated_breakwater_ci_size():
     dyn = pr["dynamic_pressure"]
     mid = min(sea, key=lambda k: abs(z[list(sea).index(k)] - 0.5 * sc.still_water))
     assert dyn[mid][crest] > 0
-    # KNOWN ISSUE (issue 7, open): at this dx the jets through 4-dx openings let single particles
+    # known issue (docs/known-issues.md, thin solids): at this dx the jets through 4-dx openings let single particles
     # graze the slotted wall's corners (0.06-0.22 dx deep, 1-3 particles by t = 3.5 s; in a 2.5 m
     # flume one went deeper than dx/4). None may go deeper than dx/4 here; the strict count is for
     # the full-resolution run.

@@ -1,4 +1,4 @@
-"""Checkpoint and resume (issue 3, item 4), on the CPU device.
+"""Checkpoint and resume, on the CPU device.
 
 (a) a run to 2T and a run to T followed by `wsph resume DIR --t-end 2T` end bitwise equal;
 (b) a run killed with SIGKILL mid-way resumes from its last checkpoint to the same final

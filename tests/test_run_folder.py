@@ -1,4 +1,4 @@
-"""The run folder of `wsph run` (issue 3, items 3 and 6), end to end on the CPU.
+"""The run folder of `wsph run`, end to end on the CPU.
 
 One small run (elliptical drop, n = 10: 316 particles, 5 output times) made by the
 real command line, then: config.json, log.jsonl, the VTK series (pyvista), the USD
@@ -32,7 +32,7 @@ LOG_KEYS = {"t", "dt", "steps", "mass", "kinetic_energy", "potential_energy", "b
 
 def test_log_gives_the_largest_density_deviation(tmp_path):
     """At t = 0 in a hydrostatic tank the densest particle is in the bed row: rho/rho0 - 1 =
-    exp(g (H - dx/2) / c0^2) - 1 (the initial state, DESIGN §1), and nothing moves; no particle
+    exp(g (H - dx/2) / c0^2) - 1 (the initial state, docs/design.md, "Model"), and nothing moves; no particle
     is inside the walls at any output."""
     from wsph.simulation import Simulation
 

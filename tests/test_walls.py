@@ -83,7 +83,7 @@ def test_piston_corner_ghosts_take_the_corner_image():
 def test_piston_for_wave_uses_biesel_and_madsen():
     H, T, h = 0.15, 2.0, 0.66
     m = PistonSine.for_wave(H, T, h, second_order=True)
-    assert m.stroke == pytest.approx(0.165832, abs=2e-6)  # waves.md worked example
+    assert m.stroke == pytest.approx(0.165832, abs=2e-6)  # Biesel's stroke for this wave
     assert m.e2 == pytest.approx(0.001642, abs=2e-6)
     m1 = PistonSine.for_wave(H, T, h, second_order=False)
     assert m1.e2 == 0.0
@@ -139,9 +139,9 @@ def test_still_tank_hydrostatic(diffusion):
     above rho0 g H; the remaining error is the free surface's kernel truncation.
     delta and hybrid: every particle row (away from the side walls) keeps its rest height
     within dx/10 on average and every particle, the side-wall columns and the free-surface rows
-    included, stays within dx/10 of its rest position (the issue's criterion, here on x and z;
+    included, stays within dx/10 of its rest position (the still-tank criterion, here on x and z;
     measured 0.062 dx in z on the CPU; make validate checks it at H/dx = 30,
-    docs/open/still-tank-drift.md gives what happens at H/dx = 60). This needs the dry ghosts
+    docs/known-issues.md gives what happens at H/dx = 60). This needs the dry ghosts
     above the surface to mirror no water, and a ghost pair's diffusive term to see only the
     hydrostatic state (zero for the delta-SPH branch). mc shows the Molteni-Colagrossi drift
     (Antuono et al. 2012): its top row rises by more than dx/10. No particle enters a wall.

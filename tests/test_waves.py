@@ -1,4 +1,4 @@
-"""Tests of wsph.waves against every number in shared/reference/waves.md."""
+"""Tests of wsph.waves against reference values: linear dispersion, Biesel (1951), Madsen (1971), Stokes."""
 import numpy as np
 import pytest
 
@@ -6,7 +6,7 @@ from wsph import waves
 
 G = 9.81
 
-# waves.md, "Linear dispersion" table: T, h, k, L
+# linear dispersion w^2 = g k tanh(kh), solved to machine precision: T, h, k, L
 DISPERSION_TABLE = [
     (2.0, 0.66, 1.38895827, 4.523667),
     (1.0, 0.50, 4.15284525, 1.512983),

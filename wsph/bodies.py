@@ -93,7 +93,7 @@ class Layout:
                 f"body '{b.name}' is {s:.6g} m thick, thinner than two kernel radii 2R = {2 * self.R:.6g} m at "
                 f"dx = {self.dx:.6g} m: classical ghosts need dx <= {s / 8:.6g} m (s/8); use ghosts='multi' or 'auto'")
         if b.ghosts == "auto":
-            # static bodies: multi-node whatever their thickness (DESIGN §2: single-node behaviour
+            # static bodies: multi-node whatever their thickness (docs/design.md, "Ghost kinds": single-node behaviour
             # away from the corners follows from the geometry). At a convex corner a single node
             # across the nearest face leaves the ghosts of a dry face without support for the
             # water on the other face, which then flows into the body (tools/corner_jet.py: 3.55 dx

@@ -1,7 +1,7 @@
 """Goda's wall-pressure formula (Goda 2000), with Takahashi's (2002) extension as an option (pure numpy).
 
 For comparison plots of SPH wall pressures: the equations are those of
-shared/reference/goda.md ("Extended Goda formula"), in its notation:
+the extended Goda formula (Goda 2000; Takahashi 2002), in this notation:
 
     eta*  = 0.75 (1 + cos b) l1 H_D                                  (elevation where p vanishes)
     p1    = 0.5 (1 + cos b) (l1 a1 + l2 a* cos^2 b) rho g H_D          (at the SWL)
@@ -27,8 +27,8 @@ Without a rubble mound (a vertical wall standing on a flat bed, as in the paper'
 d = h' = h and h_b = h, so a2 = 0, a3 = 1 / cosh(2 pi h / L) and p3 = p2.
 
 Plain Goda has l1 = l2 = l3 = 1 and no a_I. Takahashi's phase-dependent factors for perforated
-caissons and the corrections of Tabet-Aoul & Lambert (2003) are *not* implemented (goda.md
-does not give them): a curve from here on a perforated caisson is "Goda (plain)".
+caissons and the corrections of Tabet-Aoul & Lambert (2003) are *not* implemented (the
+extended formula does not give them): a curve from here on a perforated caisson is "Goda (plain)".
 """
 from __future__ import annotations
 
@@ -84,7 +84,7 @@ class GodaPressures:
 
 def goda_pressures(H_D, h, T=None, L=None, d=None, h_prime=None, h_c=math.inf, h_b=None, beta_deg=0.0,
                    lambdas=(1.0, 1.0, 1.0), alpha_I=None, rho=1000.0, g=G) -> GodaPressures:
-    """Goda's pressures on a vertical wall (goda.md); plain Goda by default.
+    """Goda's pressures on a vertical wall (Goda 2000; Takahashi 2002); plain Goda by default.
 
     H_D [m] design wave height; h [m] depth in front of the wall; T [s] period (gives L by the
     linear dispersion relation at depth h) or L [m] directly; d [m] depth above the berm

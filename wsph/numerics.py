@@ -21,7 +21,7 @@ def kernel_tail(radius_over_h: float, order: int) -> tuple:
     """Coefficients (t0, t1, t2, t3) of the polynomial P(s) = t0 + t1 s + t2 s^2 + t3 s^3,
     s = (r/h)^2, that the kernel subtracts from exp(-s): P is the Taylor polynomial of exp(-s)
     at s0 = (R/h)^2 to ``order``, so that W and its first ``order`` derivatives vanish at R.
-    order 0: P = exp(-s0), the shifted Gaussian of DESIGN §1."""
+    order 0: P = exp(-s0), the paper's shifted Gaussian (docs/design.md, "Model")."""
     s0 = radius_over_h**2
     e = math.exp(-s0)
     t = [0.0, 0.0, 0.0, 0.0]
@@ -38,7 +38,7 @@ class Numerics:
     dx              particle spacing [m]
     rho0            reference density [kg/m^3]
     c0              numerical sound speed [m/s]; None: 10 max(sqrt(g depth), u_max)
-                    from the scene (DESIGN §1), so that |rho/rho0 - 1| stays ~1 %
+                    from the scene (docs/design.md, "Model"), so that |rho/rho0 - 1| stays ~1 %
     gravity         |g| [m/s^2], acting along -z
     alpha           artificial viscosity (paper eq. 1)
     eps_x           XSPH position correction (paper eq. 1)
@@ -52,12 +52,12 @@ class Numerics:
     cfl_force       C_f: dt <= C_f sqrt(h / |a|max)
     skin_over_dx    neighbour-grid skin / dx; the grid is built once per step
     dt_max          upper bound on dt [s]
-    kernel_radius_over_h  R / h, the kernel's cut radius (DESIGN §1: 3)
+    kernel_radius_over_h  R / h, the kernel's cut radius (the paper's: 3)
     kernel_tail_order     how many derivatives of W vanish at R besides W itself (0: the
-                    shifted Gaussian of DESIGN §1; up to 3; docs/open/still-tank-drift.md)
+                    paper's shifted Gaussian; up to 3; docs/known-issues.md)
     keep_out        after each step, put a fluid particle found inside a static body back on the
                     body's nearest face, its velocity into the body removed (counted in
-                    log.jsonl). Not in the paper; off by default (docs/design-notes.md)
+                    log.jsonl). Not in the paper; off by default (docs/design.md, "Decisions")
     """
 
     dx: float

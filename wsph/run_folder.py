@@ -1,4 +1,4 @@
-"""The run folder (DESIGN §5): config, log, checkpoints; every file written atomically.
+"""The run folder (docs/design.md, "Contracts"): config, log, checkpoints; every file written atomically.
 
     DIR/config.json        resolved parameters, versions, device, command line
     DIR/log.jsonl          one JSON line per output time

@@ -376,7 +376,7 @@ class Scene:
         return np.concatenate(out)
 
     def numerics(self) -> Numerics:
-        """Numerics with c0 resolved from the depth and the expected speed (DESIGN §1)."""
+        """Numerics with c0 resolved from the depth and the expected speed (docs/design.md, "Model")."""
         try:
             num = Numerics(dx=self.dx, gravity=abs(self.gravity), **self.numerics_overrides)
         except TypeError as e:

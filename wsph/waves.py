@@ -1,7 +1,7 @@
 """Wave theory for the wavemaker, the analytic references and gauge analysis (pure numpy).
 
 Symbols: g gravity, h still-water depth, T period, w = 2 pi / T, k wave number, L = 2 pi / k,
-H wave height, z up from the still water level (bed at z = -h).  See shared/reference/waves.md.
+H wave height, z up from the still water level (bed at z = -h).  Biesel (1951), Madsen (1971), Dean & Dalrymple (1991).
 Scalar inputs give floats; numpy arrays broadcast.  Written to stay finite for large kh (no
 cosh/sinh overflow): hyperbolic ratios are evaluated through exp(-x).
 """
@@ -143,7 +143,7 @@ def stokes2_velocity(x, z, t, H, T, h, g=G):
         u = (H/2) w cosh k(h+z) / sinh kh cos(theta) + (3/4)(pi H/L)^2 (w/k) cosh 2k(h+z) / sinh^4 kh cos(2 theta)
         v = (H/2) w sinh k(h+z) / sinh kh sin(theta) + (3/4)(pi H/L)^2 (w/k) sinh 2k(h+z) / sinh^4 kh sin(2 theta)
 
-    (waves.md gives u; v is the matching vertical component.)  Returns the tuple (u, v).
+    (v is the vertical component matching u.)  Returns the tuple (u, v).
     """
     H = _positive("H", H)
     k = np.asarray(wave_number(T, h, g))

@@ -6,7 +6,7 @@ A particle snapshot is a mapping of 1-D numpy arrays of length N with keys ``x, 
 writer falls back to a built-in XML writer without pyvista; USD and PNG need pxr and
 matplotlib. All files are written atomically (see :mod:`wsph.output.atomic`).
 
-Run-folder files (DESIGN.md §5): ``vtk/particles_NNNNNN.vtp`` + ``vtk/particles.pvd``
+Run-folder files (docs/design.md, "Contracts"): ``vtk/particles_NNNNNN.vtp`` + ``vtk/particles.pvd``
 (:class:`VTKSeries`), ``particles.usd`` (:class:`USDPoints`), ``probes/*.csv``
 (:class:`ProbeCSV`), ``figures/*.png`` (:func:`render_particles_png`).
 """
