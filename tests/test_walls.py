@@ -201,7 +201,7 @@ def test_film_against_a_dry_wall_stays_out(ghosts, thickness):
 
     Ghosts of nodes near a free surface take no tension: with the MLS-extrapolated suction of a
     film, the wall drew the film 0.6 dx into itself within 0.03 s and 2.4 dx by 0.06 s (both
-    wall kinds; tools/film_wall.py). Checked every 5 ms over 0.06 s: no film particle behind
+    wall kinds, measured without the rule). Checked every 5 ms over 0.06 s: no film particle behind
     the face, none inside a solid, none outside the density band."""
     dx = 0.0045
     sc = wsph.Scene(name="film", dx=dx, t_end=0.06, still_water=0.3)
