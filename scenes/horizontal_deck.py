@@ -73,6 +73,7 @@ def build(dx=None, depth=0.65, L=9.0, stroke_half=0.25, T=2.0, paddle_start="sin
     scene.patch("rear_deck", x1, x1 + deck_thickness, z0, z1)
     scene.load("deck")
     scene.gauge("front", deck_x - 0.5)
+    scene.gauge("leading_edge", x0 - 4 * dx)  # the crest's arrival at the deck (paper: about 3.15 s)
     scene.gauge("mid_flume", 1.0)
     scene.set_probes(every=probe_every)
     scene.set_output(every=output_every, field="u", quiver=True, figure_at=[t for t in SNAPSHOTS if t <= t_end],
