@@ -50,6 +50,32 @@ def test_log_gives_the_largest_density_deviation(tmp_path):
     assert [r["particles_inside_solids"] for r in recs] == [0] * len(recs)
 
 
+def test_log_gives_the_weakly_compressible_shares_and_mach_number(tmp_path):
+    """A hydrostatic tank at t = 0 with c0 chosen so that rho/rho0 - 1 = exp(g d / c0^2) - 1 crosses
+    1 % at the depth d1 = c0^2 ln(1.01) / g = 0.15 m, between the 3rd and 4th of 6 rows (depths
+    0.025, 0.075, ... 0.275 m): half the particles are beyond 1 %, none beyond 5 % (d5 = 0.74 m);
+    nothing moves, so max |u| / c0 = 0. In a moving drop the log's Mach number is speed_max / c0."""
+    from wsph.simulation import Simulation
+
+    H, dx = 0.3, 0.05
+    c0 = float(np.sqrt(0.15 * 9.81 / np.log(1.01)))
+    sc = wsph.Scene(name="tank", dx=dx, t_end=0.01, still_water=H)
+    sc.tank(0.0, 0.5, 0.0, 0.5)
+    sc.fluid_block(0.0, 0.5, 0.0, H)
+    sc.set_numerics(c0=c0)
+    sc.set_output(every=0.01, vtk=False, usd=False, figures=0)
+    sim = Simulation(sc, device="cpu", out=str(tmp_path / "tank"))
+    sim.run()
+    recs = [json.loads(line) for line in (tmp_path / "tank" / "log.jsonl").read_text().splitlines()]
+    assert recs[0]["density_share_over_1pc"] == 0.5
+    assert recs[0]["density_share_over_5pc"] == 0.0
+    assert recs[0]["mach_max"] == 0.0
+    drop = wsph.load_scene(DROP, n=6, t_end=0.05, output_every=0.05, vtk=False, usd=False, figures=0)
+    sim = Simulation(drop, device="cpu")
+    rec = sim.run()
+    assert rec["mach_max"] == pytest.approx(rec["speed_max"] / sim.numerics.c0, rel=1e-12) and rec["mach_max"] > 0.05
+
+
 @pytest.fixture(scope="module")
 def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("e2e") / "drop"

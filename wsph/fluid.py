@@ -391,7 +391,8 @@ class FluidSolver:
 
     def diagnostics(self) -> dict:
         """Output-time quantities: total mass, kinetic and potential energy, beta bands, fallbacks,
-        the largest rho/rho0 - 1 (signed) with its place and the largest speed."""
+        the largest rho/rho0 - 1 (signed) with its place, the shares of particles beyond 1 % and 5 %
+        of rho0, the largest speed and max |u| / c0."""
         d = self.fluid()
         m = d["mass"].astype(np.float64)
         counts = wp.zeros(3, dtype=wp.int32, device=self.device)
@@ -413,10 +414,16 @@ class FluidSolver:
         dev = d["rho"].astype(np.float64) / self.numerics.rho0 - 1.0
         k = int(np.argmax(np.abs(dev)))
         speed2 = d["u"].astype(np.float64) ** 2 + d["w"].astype(np.float64) ** 2
+        speed_max = float(np.sqrt(speed2.max()))
         return {
             "density_deviation_max": float(dev[k]),
             "density_deviation_at": (float(d["x"][k]), float(d["z"][k])),
-            "speed_max": float(np.sqrt(speed2.max())),
+            # the weakly-compressible regime (docs/design.md, "Model"): |rho/rho0 - 1| within 1 % for
+            # the bulk, which c0 >= 10 max|u| is chosen for; the shares of particles beyond 1 % and 5 %
+            "density_share_over_1pc": float(np.mean(np.abs(dev) > 0.01)),
+            "density_share_over_5pc": float(np.mean(np.abs(dev) > 0.05)),
+            "speed_max": speed_max,
+            "mach_max": speed_max / self.numerics.c0,
             "mass": float(m.sum()),
             "kinetic_energy": float(0.5 * np.sum(m * speed2)),
             "potential_energy": float(np.sum(m * self.numerics.gravity * d["z"].astype(np.float64))),
