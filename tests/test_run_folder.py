@@ -51,29 +51,38 @@ def test_log_gives_the_largest_density_deviation(tmp_path):
 
 
 def test_log_gives_the_weakly_compressible_shares_and_mach_number(tmp_path):
-    """A hydrostatic tank at t = 0 with c0 chosen so that rho/rho0 - 1 = exp(g d / c0^2) - 1 crosses
-    1 % at the depth d1 = c0^2 ln(1.01) / g = 0.15 m, between the 3rd and 4th of 6 rows (depths
-    0.025, 0.075, ... 0.275 m): half the particles are beyond 1 %, none beyond 5 % (d5 = 0.74 m);
-    nothing moves, so max |u| / c0 = 0. In a moving drop the log's Mach number is speed_max / c0."""
+    """The log's shares of particles whose density departs from the still water's hydrostatic
+    density by more than 1 % and 5 %, and max |u| / c0.
+
+    * A hydrostatic tank at t = 0 with c0 so small that the bed row is 2.4 % above rho0: that is
+      the still state's compression, not the flow's, so both shares are 0 and nothing moves.
+    * The elliptical drop (no gravity) at t = 0 with c0 = 5 m/s: rho/rho0 - 1 = p0 (1 - r^2/R0^2)
+      / (rho0 c0^2), 2 % at the centre, so the particles with r^2 < R0^2 / 2 are beyond 1 % (the
+      share is counted on the initial lattice; float32 densities may flip a particle on the
+      threshold) and none beyond 5 %; later, max |u| / c0 is the log's speed_max / c0."""
     from wsph.simulation import Simulation
 
     H, dx = 0.3, 0.05
-    c0 = float(np.sqrt(0.15 * 9.81 / np.log(1.01)))
     sc = wsph.Scene(name="tank", dx=dx, t_end=0.01, still_water=H)
     sc.tank(0.0, 0.5, 0.0, 0.5)
     sc.fluid_block(0.0, 0.5, 0.0, H)
-    sc.set_numerics(c0=c0)
+    sc.set_numerics(c0=11.0)  # exp(g 0.275 / c0^2) - 1 = 0.0225 at the bed row
     sc.set_output(every=0.01, vtk=False, usd=False, figures=0)
     sim = Simulation(sc, device="cpu", out=str(tmp_path / "tank"))
     sim.run()
     recs = [json.loads(line) for line in (tmp_path / "tank" / "log.jsonl").read_text().splitlines()]
-    assert recs[0]["density_share_over_1pc"] == 0.5
-    assert recs[0]["density_share_over_5pc"] == 0.0
+    assert recs[0]["density_deviation_max"] > 0.02
+    assert recs[0]["density_share_over_1pc"] == 0.0 and recs[0]["density_share_over_5pc"] == 0.0
     assert recs[0]["mach_max"] == 0.0
-    drop = wsph.load_scene(DROP, n=6, t_end=0.05, output_every=0.05, vtk=False, usd=False, figures=0)
-    sim = Simulation(drop, device="cpu")
+    drop = wsph.load_scene(DROP, n=10, c0=5.0, t_end=0.05, output_every=0.05, vtk=False, usd=False, figures=0)
+    x, _, _ = drop.fluid_arrays()
+    expected = np.mean(np.sum(x**2, axis=1) < 0.5)
+    sim = Simulation(drop, device="cpu", out=str(tmp_path / "drop"))
     rec = sim.run()
-    assert rec["mach_max"] == pytest.approx(rec["speed_max"] / sim.numerics.c0, rel=1e-12) and rec["mach_max"] > 0.05
+    first = json.loads((tmp_path / "drop" / "log.jsonl").read_text().splitlines()[0])
+    assert first["density_share_over_1pc"] == pytest.approx(expected, abs=2.0 / len(x))
+    assert 0.4 < expected < 0.6 and first["density_share_over_5pc"] == 0.0
+    assert rec["mach_max"] == pytest.approx(rec["speed_max"] / sim.numerics.c0, rel=1e-12) and rec["mach_max"] > 0.1
 
 
 @pytest.fixture(scope="module")

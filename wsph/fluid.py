@@ -391,8 +391,7 @@ class FluidSolver:
 
     def diagnostics(self) -> dict:
         """Output-time quantities: total mass, kinetic and potential energy, beta bands, fallbacks,
-        the largest rho/rho0 - 1 (signed) with its place, the shares of particles beyond 1 % and 5 %
-        of rho0, the largest speed and max |u| / c0."""
+        the largest rho/rho0 - 1 (signed) with its place, the largest speed and max |u| / c0."""
         d = self.fluid()
         m = d["mass"].astype(np.float64)
         counts = wp.zeros(3, dtype=wp.int32, device=self.device)
@@ -418,10 +417,6 @@ class FluidSolver:
         return {
             "density_deviation_max": float(dev[k]),
             "density_deviation_at": (float(d["x"][k]), float(d["z"][k])),
-            # the weakly-compressible regime (docs/design.md, "Model"): |rho/rho0 - 1| within 1 % for
-            # the bulk, which c0 >= 10 max|u| is chosen for; the shares of particles beyond 1 % and 5 %
-            "density_share_over_1pc": float(np.mean(np.abs(dev) > 0.01)),
-            "density_share_over_5pc": float(np.mean(np.abs(dev) > 0.05)),
             "speed_max": speed_max,
             "mach_max": speed_max / self.numerics.c0,
             "mass": float(m.sum()),

@@ -151,6 +151,11 @@ class Numerics:
         w = self.w_norm * (np.exp(-s) - (t0 + s * (t1 + s * (t2 + s * t3))))
         return np.where(np.asarray(r2) < self.r_cut2_pairs, w, 0.0)
 
+    def hydrostatic_density(self, depth):
+        """rho0 exp(g d / c0^2) [kg/m^3] at depth d [m] (numpy): the density for which the linear
+        state equation gives c0^2 drho/dz = -rho g exactly (docs/design.md, "Model"; needs c0)."""
+        return self.rho0 * np.exp(self.gravity * np.asarray(depth, dtype=np.float64) / self.c0**2)
+
     def with_sound_speed(self, depth: float, u_max: float = 0.0) -> "Numerics":
         """Resolve c0 = 10 max(sqrt(g depth), u_max) unless it was given."""
         if self.c0 is not None:

@@ -370,10 +370,18 @@ class Scene:
         out = []
         for f in self.fluids:
             if f.depth is not None:
-                out.append(num.rho0 * np.exp(abs(self.gravity) * f.depth / num.c0**2))
+                out.append(num.hydrostatic_density(f.depth))
             else:
                 out.append(num.rho0 + f.p / num.c0**2)
         return np.concatenate(out)
+
+    def water_level(self) -> float:
+        """The still-water level z_SWL [m]; without one, the top of the initial fluid (its highest
+        particle + dx/2)."""
+        if self.still_water is not None:
+            return self.still_water
+        x, _, _ = self.fluid_arrays()
+        return x[:, 1].max() + 0.5 * self.dx
 
     def numerics(self) -> Numerics:
         """Numerics with c0 resolved from the depth and the expected speed (docs/design.md, "Model")."""
@@ -382,8 +390,7 @@ class Scene:
         except TypeError as e:
             raise InputError(f"set_numerics: {e}") from None
         x, u, _ = self.fluid_arrays()
-        top = self.still_water if self.still_water is not None else x[:, 1].max() + 0.5 * self.dx
-        depth = top - (x[:, 1].min() - 0.5 * self.dx)
+        depth = self.water_level() - (x[:, 1].min() - 0.5 * self.dx)
         speed = max(self.expected_speed, float(np.max(np.hypot(u[:, 0], u[:, 1]), initial=0.0)))
         return num.with_sound_speed(depth if self.gravity else 0.0, speed)
 

@@ -222,8 +222,7 @@ class Simulation:
             "unserved_ghost_pairs": diag["unserved_ghost_pairs"], "particles_lost": sol.last_bad_count,
             "density_deviation_max": diag["density_deviation_max"],
             "density_deviation_at": diag["density_deviation_at"],
-            "density_share_over_1pc": diag["density_share_over_1pc"],
-            "density_share_over_5pc": diag["density_share_over_5pc"],
+            **self.flow_density_shares(snap),
             "speed_max": diag["speed_max"], "mach_max": diag["mach_max"],
             "particles_inside_solids": self.particles_inside_solids(fluid=snap),
             "particles_kept_out": sol.take_kept_out(),
@@ -378,6 +377,20 @@ class Simulation:
     def fluid(self) -> dict:
         """Numpy arrays x, z, u, w, rho, p (and mass, id) of the fluid particles."""
         return self.solver.fluid()
+
+    def flow_density_shares(self, fluid: dict | None = None) -> dict:
+        """The weakly-compressible regime (docs/design.md, "Model"): the shares of fluid particles
+        whose density departs from the still water's hydrostatic density at their height,
+        rho0 exp(g max(z_SWL - z, 0) / c0^2), by more than 1 % and 5 % of it. c0 = 10 max(sqrt(g
+        depth), max |u|) keeps the flow's part within about 1 %; the hydrostatic part (up to
+        g depth / c0^2 = 1 % at the bed) is the still state's, not the flow's. z_SWL:
+        ``Scene.water_level``."""
+        d = fluid if fluid is not None else self.fluid()
+        num, sc = self.numerics, self.scene
+        z_swl = sc.water_level()
+        dev = d["rho"].astype(np.float64) / num.hydrostatic_density(np.maximum(z_swl - d["z"], 0.0)) - 1.0
+        return {"density_share_over_1pc": float(np.mean(np.abs(dev) > 0.01)),
+                "density_share_over_5pc": float(np.mean(np.abs(dev) > 0.05))}
 
     def particles_inside_solids(self, depth: float = 0.0, fluid: dict | None = None) -> int:
         """Fluid particles more than ``depth`` [m] inside a solid (``wsph.bodies.penetration``:
