@@ -7,7 +7,7 @@ of the largest differences per field, for quoting:
 
 Tolerance. Positions, velocities and densities are float32. The CPU build
 (LLVM) and the CUDA build (NVRTC, fused multiply-add) round differently, and
-the two hash grids may visit neighbours in another order, so each kernel sum
+the rate lanes (CUDA only) add partial sums in another order, so each kernel sum
 (~50 neighbours) differs by a few ulp (float32 eps = 1.2e-7) of its largest
 terms. Over N = 30 RK4 steps of a smooth flow these differences add up (and
 feed back through dt, also computed on each device) to ~N sqrt(50) eps ~ 3e-5
