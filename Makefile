@@ -26,13 +26,13 @@ test: $(STAMP)
 
 # full resolution: minutes on a GPU, hours on a CPU (DEVICE=cuda|cpu, default: cuda when present)
 validate: $(STAMP)
-	$(PY) tools/drop_convergence.py --n 20 40 80 --out runs/validation/drop_convergence.json
-	$(PY) tools/validate.py run --size full $(if $(DEVICE),--device $(DEVICE),)
-	$(PY) tools/validate.py report --size full
+	$(PY) -m tools.validation.drop_convergence --n 20 40 80 --out runs/validation/drop_convergence.json
+	$(PY) -m tools.validation.validate run --size full $(if $(DEVICE),--device $(DEVICE),)
+	$(PY) -m tools.validation.validate report --size full
 	@echo "report: $(CURDIR)/runs/validation/report.md"
 
 bench: $(STAMP)
-	$(PY) tools/bench.py
+	$(PY) -m tools.bench.bench
 
 clean:
 	rm -rf runs .pytest_cache

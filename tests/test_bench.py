@@ -1,4 +1,4 @@
-"""tools/bench.py runs on a machine without a GPU and writes a complete JSON (no timing thresholds)."""
+"""tools/bench/bench.py runs on a machine without a GPU and writes a complete JSON (no timing thresholds)."""
 import json
 import math
 import os
@@ -8,13 +8,12 @@ import sys
 import pytest
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-BENCH = os.path.join(REPO, "tools", "bench.py")
 
 
 def run_bench(tmp_path, *extra):
     out = tmp_path / "bench.json"
-    proc = subprocess.run([sys.executable, BENCH, *extra, "--out", str(out)], cwd=REPO, capture_output=True,
-                          text=True, timeout=300)
+    proc = subprocess.run([sys.executable, "-m", "tools.bench.bench", *extra, "--out", str(out)], cwd=REPO,
+                          capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     with open(out) as f:
         return json.load(f), proc.stdout

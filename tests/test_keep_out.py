@@ -5,7 +5,7 @@ inside a static body goes onto the body's nearest face and loses its velocity in
    on the face line (float32 rounding of the face's coordinate), its normal velocity is >= 0,
    its tangential velocity is what the step gave it, and exactly one move is counted. Without
    keep_out the same particle is still inside.
-2. The slam micro-case (tools/slam_plate.py; water rising at 4 m/s under a plate 4 dx thick,
+2. The slam micro-case (tests/cases/slam_plate.py; water rising at 4 m/s under a plate 4 dx thick,
    c0 = 25.3 m/s): without keep_out up to 8 particles go into the plate by 0.05 s (CPU); with it
    none is inside at any of the 1 ms checks, moves are counted, and mass and particle count hold.
 """
@@ -59,7 +59,7 @@ def test_a_particle_inside_goes_onto_the_nearest_face(keep_out):
 
 
 def test_slam_under_a_plate_keeps_the_water_out():
-    import slam_plate
+    from tests.cases import slam_plate
 
     most = {}
     for keep_out in (False, True):

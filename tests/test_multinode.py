@@ -9,7 +9,7 @@ import warp as wp
 import wsph
 from wsph.geometry import Polygon
 from wsph.simulation import Simulation
-from wsph.bodies import BodySpec, ContainerSpec, Layout
+from wsph.bodies import BodySpec, ContainerSpec, Layout, penetration
 from wsph.ghosts import body_ghosts
 
 wp.config.quiet = True
@@ -257,35 +257,27 @@ def test_thick_body_multi_and_classical_agree():
     assert out["multi"][0] == pytest.approx(RG * 0.24 * 0.2, rel=0.03)
 
 
-def _corner_jet():
-    import importlib.util
-
-    path = os.path.join(os.path.dirname(SCENES), "tools", "corner_jet.py")
-    spec = importlib.util.spec_from_file_location("corner_jet", path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
-
-
 def test_jet_over_the_corner_of_a_thick_body_stays_out():
     """A jet 6 dx thick sliding at 1.5 m/s over a static body 10 dx thick (dx = 4.5 mm, c0 = 31.3
-    m/s, tools/corner_jet.py), checked every 5 ms over 0.07 s. ghosts="auto" gives the body
+    m/s, tests/cases/corner_jet.py), checked every 5 ms over 0.07 s. ghosts="auto" gives the body
     multi-node ghosts: no particle gets more than 1 dx behind a face (measured 0.75 dx: the
     water curling round the upstream corner rubs the dry face). Forced classical, the ghosts by
     the corner mirror across the dry face and the water on the top face, missing their support,
     goes over 2 dx deep (measured 3.55 dx)."""
-    cj = _corner_jet()
+    from tests.cases import corner_jet as cj
+
     deepest = {}
     for ghosts in ("auto", "classical"):
-        sc, box = cj.build(u=1.5, w=0.0, ghosts=ghosts, thickness=10, t_end=0.07)
+        sc, _ = cj.build(u=1.5, w=0.0, ghosts=ghosts, thickness=10, t_end=0.07)
         sim = Simulation(sc, device="cpu")
         mode = Layout(sc.container, sc.bodies, sc.dx, 4 * sc.dx).body_mode(sc.bodies[0])
         assert mode == ("multi" if ghosts == "auto" else "classical")
         worst = 0.0
         for t in np.arange(0.005, 0.07 + 1e-9, 0.005):
             sim.solver.advance_to(float(t))
-            inside, depth = cj.inside_piece(sim.fluid(), box)
-            worst = max(worst, float(depth[inside].max()) if inside.any() else 0.0)
+            d = sim.fluid()
+            depth, _ = penetration(np.c_[d["x"], d["z"]], None, sc.bodies)
+            worst = max(worst, float(depth.max()))
         deepest[ghosts] = worst / cj.DX
     assert deepest["auto"] < 1.0, deepest
     assert deepest["classical"] > 2.0, deepest

@@ -93,9 +93,9 @@ def test_horizontal_deck_ci_size():
 
 
 def test_report_counts_particles_inside_solids():
-    """tools/paper_cases.py report lists, per snapshot, the particles inside each static body and
-    the deepest of them (in dx): exact for points at known depths in a rotated square."""
-    import paper_cases
+    """tools/validation/paper_cases.py report lists, per snapshot, the particles inside each static
+    body and the deepest of them (in dx): exact for points at known depths in a rotated square."""
+    from tools.validation import paper_cases
 
     dx, c, s = 0.01, np.array([1.0, 0.5]), 0.1  # a square of side s centred at c, turned by 30 degrees
     a = np.radians(30.0)

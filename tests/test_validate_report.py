@@ -1,13 +1,10 @@
-"""tools/validate_report.py: how the still-tank rows are gated and merged (no simulation)."""
+"""tools/validation/report.py: how the still-tank rows are gated and merged (no simulation)."""
 import json
 import os
-import sys
 
 import pytest
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-import validate_report  # noqa: E402
+from tools.validation.report import write_report
 
 pytest.importorskip("matplotlib")
 
@@ -26,7 +23,7 @@ def write(tmp_path, name, rows):
 
 
 def verdicts(tmp_path):
-    validate_report.write_report(str(tmp_path), "full")
+    write_report(str(tmp_path), "full")
     text = (tmp_path / "report.md").read_text()
     return {(c[1].strip(), c[2].strip()): c[-2].strip() for c in
             (line.split("|") for line in text.splitlines() if line.startswith("| hybrid") or line.startswith("| mc")

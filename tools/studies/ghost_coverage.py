@@ -1,33 +1,34 @@
 """How completely the ghosts fill each fluid particle's kernel support near the solids.
 
-    python tools/ghost_coverage.py scenes/perforated_breakwater.py [--set dx=0.0045] [--t 0]
+    python -m tools.studies.ghost_coverage scenes/perforated_breakwater.py [--set dx=0.0045] [--t 0]
         [--box 3.3,3.62,0,0.6] [--device cpu]
 
-For every fluid particle i: C_i = sum_j W_ij V_j over the fluid plus sum_g W_ig V_g w_s over
-the ghosts, each through the node slot s that i's sector selects, with the slot's volume
-weight w_s (exactly what the rates see). In water that fills the support, fluid and ghosts
-together, C_i = 1 to within the lattice-sum error (1e-4 for a full square lattice); about 1/2
-at a flat free surface. A particle near a solid with C_i well below 1 while deep in the water
-sees a hole in the wall: nothing keeps it out there. Prints the particles below --low (0.97)
-that are more than 2R under the free surface, grouped by the nearest body, and the histogram.
+Question: do the particles that enter the breakwater's front-wall pieces see a hole in the wall,
+a part of their support that neither fluid nor ghosts fill? For every fluid particle i: C_i =
+sum_j W_ij V_j over the fluid plus sum_g W_ig V_g w_s over the ghosts, each through the node slot
+s that i's sector selects, with the slot's volume weight w_s (exactly what the rates see). In
+water that fills the support, fluid and ghosts together, C_i = 1 to within the lattice-sum error
+(1e-4 for a full square lattice); about 1/2 at a flat free surface. A particle near a solid with
+C_i well below 1 while deep in the water sees a hole: nothing keeps it out there. Prints the
+particles below --low (0.97) that are more than 2R under the free surface and the quantiles.
+
+Found (CPU, commit 9f1386b): in the breakwater at dx = s/4, t = 0, every particle near a solid
+and 2R under the surface at 1.0000. The layout has no hole at rest; the particles enter in flow,
+at the corners (``tools.studies.corner_jet``).
 """
 import argparse
-import os
-import sys
 
 import numpy as np
 import warp as wp
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-import wsph  # noqa: E402
-from wsph import parse_sets  # noqa: E402
-from wsph.kernels.neighbours import CellGrid, GhostCells, ghost_row_span  # noqa: E402
-from wsph.kernels.bodies import ANY_SECTOR, Solids  # noqa: E402
-from wsph.kernels.ghosts import Ghosts, ghost_slot_for  # noqa: E402
-from wsph.kernels.interpolation import shepard_weight  # noqa: E402
-from wsph.kernels.numerics import FluidParams  # noqa: E402
-from wsph.kernels.smoothing import kernel_w  # noqa: E402
+import wsph
+from wsph import parse_sets
+from wsph.kernels.bodies import ANY_SECTOR, Solids
+from wsph.kernels.ghosts import Ghosts, ghost_slot_for
+from wsph.kernels.interpolation import shepard_weight
+from wsph.kernels.neighbours import CellGrid, GhostCells, ghost_row_span
+from wsph.kernels.numerics import FluidParams
+from wsph.kernels.smoothing import kernel_w
 
 
 @wp.kernel(enable_backward=False)
@@ -53,9 +54,9 @@ def coverage(cells: CellGrid, ghost_cells: GhostCells, x: wp.array(dtype=wp.vec2
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m tools.studies.ghost_coverage", description=__doc__.splitlines()[0])
     p.add_argument("scene")
-    p.add_argument("--set", action="append", default=[])
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="scene parameter (repeatable)")
     p.add_argument("--t", type=float, default=0.0, help="run to this time first [s]")
     p.add_argument("--box", default=None, help="xmin,xmax,zmin,zmax [m] to report")
     p.add_argument("--low", type=float, default=0.97)

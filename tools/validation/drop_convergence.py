@@ -1,4 +1,3 @@
-#!/usr/bin/env python
 """Convergence of Monaghan's elliptical drop with resolution (validation report).
 
 Runs the drop (R0 = 1 m, A0 = 1 1/s, no gravity, c0 = 10 m/s) at dx = R0/n for each
@@ -19,7 +18,7 @@ Two errors are reported per axis:
 
 The observed order is log2(e_n / e_2n) between consecutive resolutions.
 
-    python tools/drop_convergence.py --n 20 40 80 --device cpu \
+    python -m tools.validation.drop_convergence --n 20 40 80 --device cpu \
         --out runs/validation/drop_convergence.json
 """
 from __future__ import annotations
@@ -32,9 +31,6 @@ import sys
 import time
 
 import numpy as np
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
 
 
 def run_drop(n, device="cpu", diffusion="delta", c0=10.0, samples=10, R0=1.0, A0=1.0, rho0=1000.0, ratio=1.5):
@@ -100,7 +96,7 @@ def observed_orders(results, key):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap = argparse.ArgumentParser(prog="python -m tools.validation.drop_convergence", description=__doc__.split("\n\n")[0])
     ap.add_argument("--n", type=int, nargs="+", default=[20, 40, 80], help="particles per radius (dx = R0/n)")
     ap.add_argument("--device", default=None, help="cpu, cuda, cuda:0 (default: cuda when present)")
     ap.add_argument("--diffusion", default="delta", choices=["none", "mc", "delta", "hybrid"])

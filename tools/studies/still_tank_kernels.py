@@ -1,29 +1,38 @@
-"""The still tank at one resolution for several kernel tails (docs/open/still-tank-drift.md).
+"""The still tank at one resolution for several kernel tails.
 
-    python tools/still_tank_kernels.py [--dx 0.005] [--device cuda] [--t-end 3.5]
+    python -m tools.studies.still_tank_kernels [--dx 0.005] [--device cuda] [--t-end 3.5]
         [--variants 0@3,3@3,1@3.2] [--diffusion hybrid] [--length 0.5] [--set alpha=0.05]
         [--every 0.25] [--out results.json]
 
 A variant ``n@r`` is ``Numerics(kernel_tail_order=n, kernel_radius_over_h=r)``: W and its
-first n derivatives vanish at R = r h. Each runs ``validate.still_tank`` (the case of
-``make validate``) and prints the bottom probe's error against rho0 g H over the last 20 % of
-the run, the largest |z - z0| of single particles and of the row means away from the side walls
+first n derivatives vanish at R = r h. Each runs ``tools.validation.validate.still_tank`` (the
+case of ``make validate``) and prints the bottom probe's error against rho0 g H over the last
+20 % of the run, the largest |z - z0| of single particles and of the row means away from the side walls
 (in dx), where the largest sits (row from the bed, column from the nearer side wall) and the
 wall time; ``--every`` prints the largest |z - z0| along the run as well.
+
+Question: is the rearrangement of single particles at H/dx = 60 the kernel's (the lattice
+instability of ``tools.studies.lattice_stiffness``), and does a lattice-stable tail cure it?
+Found (H100, 3.5 s, hybrid): with the paper's kernel it is a burst that comes earlier the finer dx
+is: quiet to the end at 10 mm (0.065 dx), until 1.5 s at 7.5 mm (0.674 dx at 3.5 s), 1.0 s at
+5 mm (0.810 dx), 0.5 s at 3.5 mm (0.738 dx); alpha = 0.05 gives 1.05 dx, eps_X = 0 0.85 dx, a
+tank twice as long 1.82 dx. At dx = 5 mm, n@R: 0@3 0.810 dx (bottom +0.589 %), 3@3 0.957 dx (no
+burst, but the particles at the side wall under the surface drift about 0.29 dx/s), 1@3.2 1.985
+dx, 1@3.5 1.780 dx, 0@3.5 2.265 dx, the largest at the side wall under the surface. The wall
+model was built with the paper's kernel; the paper's kernel stays and ``make validate`` gates
+the still tank at H/dx = 30 (docs/known-issues.md, "Still tank: the square lattice rearranges at
+fine resolution").
 """
 import argparse
 import json
 import math
-import os
-import sys
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-import validate  # noqa: E402  (imports wsph through tools/checkout)
+import wsph
+from tools.validation import validate
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m tools.studies.still_tank_kernels", description=__doc__.splitlines()[0])
     p.add_argument("--dx", type=float, default=0.005)
     p.add_argument("--device", default="cuda")
     p.add_argument("--t-end", type=float, default=round(20 * math.sqrt(0.3 / 9.81), 3))
@@ -31,10 +40,10 @@ def main(argv=None):
     p.add_argument("--diffusion", default="hybrid")
     p.add_argument("--every", type=float, default=None)
     p.add_argument("--length", type=float, default=0.5, help="tank length L [m]")
-    p.add_argument("--set", action="append", default=[], help="NAME=VALUE, a Numerics override (float)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a Numerics override (float)")
     p.add_argument("--out", default=None)
     a = p.parse_args(argv)
-    sets = {k: float(v) for k, v in (kv.split("=") for kv in a.set)}
+    sets = {k: float(v) for k, v in wsph.parse_sets(a.set).items()}
     res = []
     for v in a.variants.split(","):
         n, r = v.split("@")

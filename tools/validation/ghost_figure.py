@@ -1,8 +1,8 @@
 """The README's multi-node figure: sectors, ghosts and their nodes for a thin plate (paper Figs. 2-3).
 
-    python tools/ghost_figure.py [--out docs/figures/multinode_plate.png]
+    python -m tools.validation.ghost_figure [--out docs/figures/multinode_plate.png]
 
-A plate 4 dx thick and 12 dx long in open water (wsph.solids.body_ghosts, the code the solver
+A plate 4 dx thick and 12 dx long in open water (wsph.ghosts.body_ghosts, the code the solver
 uses): the outward corner bisectors bounding its four sectors, every ghost coloured by its node
 count (2 along the faces, 3 at the ends), and, for three chosen ghosts, their nodes joined to them.
 """
@@ -10,21 +10,18 @@ from __future__ import annotations
 
 import argparse
 import os
-import sys
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import checkout  # noqa: E402,F401
-
-from wsph.geometry import Polygon  # noqa: E402
+from tools import REPO
 from wsph.bodies import BodySpec, ContainerSpec, Layout
-from wsph.ghosts import body_ghosts  # noqa: E402
+from wsph.geometry import Polygon
+from wsph.ghosts import body_ghosts
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser()
-    p.add_argument("--out", default=os.path.join(checkout.REPO, "docs", "figures", "multinode_plate.png"))
+    p = argparse.ArgumentParser(prog="python -m tools.validation.ghost_figure", description=__doc__.splitlines()[0])
+    p.add_argument("--out", default=os.path.join(REPO, "docs", "figures", "multinode_plate.png"))
     args = p.parse_args(argv)
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure

@@ -1,7 +1,10 @@
-"""The row-slide stiffness of the still tank's square lattice (docs/open/still-tank-drift.md).
+"""The row-slide stiffness of the still tank's square lattice.
 
-    python tools/lattice_stiffness.py [--dx 0.005] [--rows 0,10,40] [--device cpu]
-    python tools/lattice_stiffness.py --modes [--tails 0,1,2,3] [--radii 3,3.1,3.2,3.25,3.3,3.5]
+    python -m tools.studies.lattice_stiffness [--dx 0.005] [--rows 0,10,40] [--device cpu]
+    python -m tools.studies.lattice_stiffness --modes [--tails 0,1,2,3] [--radii 3,3.1,3.2,3.25,3.3,3.5]
+
+Question: why do single particles of the still tank rearrange at H/dx = 60 (up to 0.81 dx after
+20 sqrt(H/g)) when nothing moves at H/dx = 30?
 
 1. Lattice sum (numpy): a row of particles displaced by delta along x, relative to the rows above
    and below, feels -(2 p / rho) d/d(delta) sum_j W V_j, i.e. a stiffness kappa = (2 p / rho) S''
@@ -18,17 +21,26 @@
    0.01, 0.05 and 0.1 dx and the change of its mean du/dt over the columns 8 dx or more from the
    side walls is printed with kappa = (du/dt) / shift [1/s^2] and the prediction of 1. from the
    row's hydrostatic pressure.
+
+Found: the square lattice under pressure is unstable to row slides because the kernel is cut.
+The lattice sum gives S'' dx^2 = -1.461e-3 for the Gaussian cut at 3h (-1.1e-6 uncut, 1300 times
+smaller), which predicts kappa = 341.1, 283.8 and 111.8 1/s^2 at rows 0, 10 and 40 (dx = 5 mm);
+the solver gives 339.9-346.7, 282.9-288.6 and 111.8-114.0 for shifts of 0.01-0.1 dx (CPU), a
+growth rate proportional to 1/dx. ``--modes``: the paper's tail (n = 0) has unstable modes at
+every R/h tried (-3.4e-3 at 3h, -4.3e-5 at 3.5h); n = 3 at 3h, n = 1 at 3.2h and 3.5h, n = 2 at
+3.5h are stable. In the solver n = 3 at 3h removes the burst, but the particles at the side wall
+under the surface drift instead (the wall model was built with the paper's kernel), so the
+paper's kernel stays and ``make validate`` gates the still tank at H/dx = 30
+(``tools.studies.still_tank_kernels``; docs/known-issues.md, "Still tank: the square lattice
+rearranges at fine resolution").
 """
 import argparse
 import math
 import os
-import sys
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
+from tools import REPO
 
 
 def lattice_s2(cut=True, h_over_dx=4.0 / 3.0):
@@ -77,12 +89,12 @@ def worst_mode(order, radius, beta=50.0, m=10, nk=41, h_over_dx=4.0 / 3.0):
             g = np.array([np.sum(gx * sn), np.sum(gz * sn)])
             lam = np.linalg.eigvalsh(mat + beta * np.outer(g, g))[0]
             if lam < worst:
-                worst, where = float(lam), (round(kx / np.pi, 3), round(kz / np.pi, 3))
+                worst, where = float(lam), (round(float(kx / np.pi), 3), round(float(kz / np.pi), 3))
     return worst, where
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m tools.studies.lattice_stiffness", description=__doc__.splitlines()[0])
     p.add_argument("--modes", action="store_true", help="the Bloch-mode table for kernel tails (no solver)")
     p.add_argument("--tails", default="0,1,2,3")
     p.add_argument("--radii", default="3,3.1,3.2,3.25,3.3,3.5")
@@ -107,7 +119,7 @@ def main(argv=None):
     from wsph.simulation import Simulation
 
     H, g, dx = 0.3, 9.81, a.dx
-    sc = wsph.load_scene(os.path.join(ROOT, "scenes", "still_tank.py"), dx=dx, t_end=1.0)
+    sc = wsph.load_scene(os.path.join(REPO, "scenes", "still_tank.py"), dx=dx, t_end=1.0)
     sim = Simulation(sc, device=a.device)
     s = sim.solver
     st0 = s.save_state()

@@ -1,7 +1,7 @@
 """Validation of the wall model against hydrostatics, a dam break and piston wave generation.
 
-    python tools/validate.py run    [--device cuda] [--size full|ci] [--out runs/validation] [--only still,dam,flume]
-    python tools/validate.py report [--out runs/validation]
+    python -m tools.validation.validate run    [--device cuda] [--size full|ci] [--out runs/validation] [--only still,dam,flume]
+    python -m tools.validation.validate report [--out runs/validation]
 
 ``run`` simulates (needs only warp, numpy and wsph: it runs on the GPU machine) and
 writes ``results.json``; ``report`` (matplotlib) turns it into ``report.md`` with one
@@ -10,29 +10,24 @@ PNG per comparison. ``make validate`` does both on the default device.
 from __future__ import annotations
 
 import argparse
-import importlib.util
 import json
 import math
 import os
-import sys
 import time
 
 import numpy as np
 
-ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-sys.path.insert(0, os.path.join(ROOT, "tools"))
-import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
+import warp as wp
 
-import warp as wp  # noqa: E402
+import wsph
+from scenes.dam_break import surge_front
+from tools import REPO
+from tools.validation.report import MM_T, MM_Z
+from wsph import waves
+from wsph.simulation import Simulation
 
-import wsph  # noqa: E402
-from wsph import waves  # noqa: E402
-from wsph.simulation import Simulation  # noqa: E402
-
-SCENES = os.path.join(ROOT, "scenes")
+SCENES = os.path.join(REPO, "scenes")
 USE_GRAPH = True  # --no-graph: plain launches on CUDA
-MM_T = [0.41, 0.84, 1.19, 1.43, 1.63, 1.83, 1.98, 2.20, 2.32, 2.51, 2.65, 2.83, 2.98, 3.11, 3.33]
-MM_Z = [1.11, 1.22, 1.44, 1.67, 1.89, 2.11, 2.33, 2.56, 2.78, 3.00, 3.22, 3.44, 3.67, 3.89, 4.11]
 
 SIZES = {
     "full": dict(tank_dx=0.01, tank_dx_finer=0.005, dam_n=60, flume_dx=0.01, flume_L=8.0, wall_s=0.02),
@@ -42,7 +37,8 @@ SIZES = {
 }
 # The still tank is gated at the flume's dx (H/dx = 30 in both): the walls are checked at the
 # resolution the waves are validated at. tank_dx_finer (H/dx = 60) is run and shown, not gated:
-# there single particles rearrange by the lattice mechanism of docs/open/still-tank-drift.md.
+# there single particles rearrange by the lattice mechanism of docs/known-issues.md ("Still tank: the
+# square lattice rearranges at fine resolution").
 
 
 
@@ -135,9 +131,6 @@ def dam_break(device, size):
     a = 0.1
     sc = wsph.load_scene(os.path.join(SCENES, "dam_break.py"), a=a, n=n)
     sim = Simulation(sc, device=device)
-    spec = importlib.util.spec_from_file_location("dam_break_scene", os.path.join(SCENES, "dam_break.py"))
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
     dx = a / n
     scale = math.sqrt(2 * 9.81 / a)
     Ts, Zs = [], []
@@ -146,7 +139,7 @@ def dam_break(device, size):
         T = 0.1 * k
         sim.solver.advance_to(T / scale)
         Ts.append(T)
-        Zs.append(mod.surge_front(sim.fluid(), dx, a))
+        Zs.append(surge_front(sim.fluid(), dx, a))
     wall = time.time() - wall
     Ts, Zs = np.array(Ts), np.array(Zs)
     T_sim = np.interp(MM_Z, Zs, Ts)
@@ -261,12 +254,12 @@ def run(args):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser()
+    p = argparse.ArgumentParser(prog="python -m tools.validation.validate")
     sub = p.add_subparsers(dest="cmd", required=True)
     r = sub.add_parser("run")
     r.add_argument("--device", default=None)
     r.add_argument("--size", default="full", choices=sorted(SIZES))
-    r.add_argument("--out", default=os.path.join(ROOT, "runs", "validation"))
+    r.add_argument("--out", default=os.path.join(REPO, "runs", "validation"))
     r.add_argument("--only", default="still,dam,flume,wall")
     r.add_argument("--no-graph", action="store_true", help="CUDA: launch kernels one by one (no CUDA graph)")
     r.add_argument("--flume-cases", default=None, help='"T,h,H,madsen;..." (default: the four report cases)')
@@ -275,7 +268,7 @@ def main(argv=None):
     r.add_argument("--flume-depths", default="2,3,4,5,6,7,8,9,10", help="gauge distances from the paddle / h")
     r.add_argument("--tag", default="", help="suffix of the results file")
     q = sub.add_parser("report")
-    q.add_argument("--out", default=os.path.join(ROOT, "runs", "validation"))
+    q.add_argument("--out", default=os.path.join(REPO, "runs", "validation"))
     q.add_argument("--size", default="full", choices=sorted(SIZES))
     args = p.parse_args(argv)
     if args.cmd == "run":
@@ -283,8 +276,7 @@ def main(argv=None):
         USE_GRAPH = not args.no_graph
         run(args)
     else:
-        sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-        from validate_report import write_report
+        from tools.validation.report import write_report
 
         write_report(args.out, args.size)
 

@@ -1,32 +1,40 @@
 """Record what leads up to a density-band failure: frames of the particles and ghost slots in a box.
 
-    python tools/diag_failure.py scenes/perforated_breakwater.py --t-start 5.8 --t-end 6.2 \
+    python -m tools.studies.diag_failure scenes/perforated_breakwater.py --t-start 5.8 --t-end 6.2 \
         --box 3.30,3.62,0.25,0.60 --every 0.0002 --device cuda --out runs/diag_breakwater.npz
 
 Runs the scene without outputs to --t-start, then advances by --every and keeps a ring of the
 last --frames frames of the fluid (id, x, z, u, w, rho) and the ghost slots (x, weight, mode, p,
 u_slip) inside the box; it stops at the first particle outside the scene's density band (or at
 --t-end) and writes the ring with the failing particles' ids (numpy only: runs on the device
-machine). ``--set k=v`` passes build parameters as ``wsph run`` does.
+machine; the ``diag`` step of tools/gpu_session.sh). ``--set k=v`` passes build parameters as
+``wsph run`` does.
+
+Question: where and how did the paper cases leave the density band when it was 5 %? Found (one
+H200, the fourth GPU session, before the paper scenes set their own band): the breakwater,
+stepped from 4.90 s, did not stop (the full run had stopped at 5.035 s): 2 particles inside
+front_1 up to 1.12 dx deep at 5.034 s, by the chamber-side corner of its top face (the opening's
+lower edge), out again by 5.05 s. The deck, from 2.42 s, stopped at 2.4734 s in open water 0.22 m
+in front of the deck, 0.024 m below still water (the full run: 2.550 s, 1 dx behind its leading
+edge). Stepping to every --every changes the time-step sequence, so the stops move:
+single-particle events in violent flow, sensitive to round-off. The deck's stops were impact
+transients: each paper scene now sets its own density band (scenes/horizontal_deck.py 0.3,
+scenes/perforated_breakwater.py 0.15; docs/known-issues.md, "Paper scenes: the density band is
+widened").
 """
 import argparse
 import collections
 import os
-import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
-
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
-import wsph  # noqa: E402
-from wsph import parse_sets  # noqa: E402
+import wsph
+from wsph import parse_sets
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p = argparse.ArgumentParser(prog="python -m tools.studies.diag_failure", description=__doc__.splitlines()[0])
     p.add_argument("scene")
     p.add_argument("--t-start", type=float, required=True)
     p.add_argument("--t-end", type=float, required=True)
@@ -34,7 +42,7 @@ def main(argv=None):
     p.add_argument("--every", type=float, default=2e-4)
     p.add_argument("--frames", type=int, default=60)
     p.add_argument("--device", default=None)
-    p.add_argument("--set", action="append", default=[])
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="scene parameter (repeatable)")
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
     box = [float(v) for v in a.box.split(",")]

@@ -1,4 +1,5 @@
-"""Turn tools/validate.py results into runs/validation/report.md with one PNG per comparison."""
+"""Turn the results of ``python -m tools.validation.validate run`` into runs/validation/report.md with one
+PNG per comparison (``python -m tools.validation.validate report``; matplotlib, imported only here)."""
 from __future__ import annotations
 
 import glob
@@ -7,6 +8,7 @@ import os
 
 import numpy as np
 
+#: Martin & Moyce (1952), Table 2 (2:1 column, n^2 = 2): surge front Z = x / a at T = t sqrt(2 g / a)
 MM_T = [0.41, 0.84, 1.19, 1.43, 1.63, 1.83, 1.98, 2.20, 2.32, 2.51, 2.65, 2.83, 2.98, 3.11, 3.33]
 MM_Z = [1.11, 1.22, 1.44, 1.67, 1.89, 2.11, 2.33, 2.56, 2.78, 3.00, 3.22, 3.44, 3.67, 3.89, 4.11]
 
@@ -43,7 +45,8 @@ def still_section(res, out):
              "keep still for about a second, then single particles rearrange by up to 0.8 dx within a "
              "quarter of a second while the row means and the bottom pressure stay put: an instability of "
              "the square lattice under pressure, whose onset comes earlier the finer dx is "
-             "(docs/open/still-tank-drift.md). The right-hand plot shows when.", "",
+             "(docs/known-issues.md, \"Still tank: the square lattice rearranges at fine resolution\"). "
+             "The right-hand plot shows when.", "",
              "| diffusion | dx [m] | H/dx | particles | steps | wall [s] | bottom error | max dz (all) | max dz (interior) | max row drift | max dz below 2R | inside solids | device | verdict |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     fig, (ax, ax2) = _fig(2)
@@ -196,7 +199,7 @@ def load_results(out, size):
     oldest file first, so that a case run again replaces its earlier result."""
     paths = sorted(glob.glob(os.path.join(out, f"results_{size}*.json")), key=os.path.getmtime)
     if not paths:
-        raise FileNotFoundError(f"no results_{size}*.json in {out}: run `tools/validate.py run` first")
+        raise FileNotFoundError(f"no results_{size}*.json in {out}: run `python -m tools.validation.validate run` first")
     merged, meta, sources = {}, {}, []
     for path in paths:
         with open(path) as f:
@@ -212,8 +215,8 @@ def load_results(out, size):
 def write_report(out, size="full"):
     data, res = load_results(out, size)
     lines = ["# wsph validation report", "", f"Size `{size}`, warp {data['warp']} (device per row). "
-             "Reproduce with `make validate` (or `python tools/validate.py run --size full --device cuda` then "
-             "`python tools/validate.py report`).", "",
+             "Reproduce with `make validate` (or `python -m tools.validation.validate run --size full --device cuda` "
+             "then `python -m tools.validation.validate report`).", "",
              "Merged from (oldest first; a case run again replaces its earlier result): "
              + ", ".join(data["sources"]) + ".", ""]
     still = [r for r in res if r["case"] == "still_tank"]

@@ -1,17 +1,17 @@
 """The paper's two cases (horizontal deck, Figs. 4-6; perforated breakwater, Figs. 7-10): run, then report.
 
     # on the GPU machine (only warp + numpy + python: nothing else is imported by `run`)
-    python tools/paper_cases.py run --case deck --device cuda --out runs/paper/deck
-    python tools/paper_cases.py run --case breakwater --device cuda --out runs/paper/breakwater
+    python -m tools.validation.paper_cases run --case deck --device cuda --out runs/paper/deck
+    python -m tools.validation.paper_cases run --case breakwater --device cuda --out runs/paper/breakwater
     # here (matplotlib): figures and the table of key numbers
-    python tools/paper_cases.py report --case deck --data runs/paper/deck --figures docs/figures
-    python tools/paper_cases.py report --case breakwater --data runs/paper/breakwater --figures docs/figures
+    python -m tools.validation.paper_cases report --case deck --data runs/paper/deck --figures docs/figures
+    python -m tools.validation.paper_cases report --case breakwater --data runs/paper/breakwater --figures docs/figures
 
     # a coarse look on the CPU (about a minute each on 2 cores)
-    python tools/paper_cases.py run --case deck --device cpu --out /tmp/deck --t-end 3.3 \
+    python -m tools.validation.paper_cases run --case deck --device cpu --out /tmp/deck --t-end 3.3 \
         --set dx=0.03 --set deck_thickness=0.12 --set L=3.0 --set deck_x=1.0 --set stroke_half=0.05 \
         --set deck_top_above_swl=0.15 --set ramp_periods=1.0 --set probe_every=0.01
-    python tools/paper_cases.py run --case breakwater --device cpu --out /tmp/bw --set dx=0.02 --set s=0.08 \
+    python -m tools.validation.paper_cases run --case breakwater --device cpu --out /tmp/bw --set dx=0.02 --set s=0.08 \
         --set L=1.6 --set B=0.4 --set d2=0.08 --set openings=0.16,0.34 --set H=0.06 --set T=0.9 \
         --set ramp_periods=1.0 --set c0=31 --set probe_every=0.01 --snap-every 0.02
 
@@ -84,7 +84,6 @@ from __future__ import annotations
 
 import argparse
 import glob
-import importlib.util
 import io
 import json
 import math
@@ -94,30 +93,24 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
-
-import wsph  # noqa: E402
-from wsph import waves  # noqa: E402
-from wsph.output import atomic_write_bytes, atomic_write_json, read_probe_csv  # noqa: E402
-from wsph.cli import ProgressDisplay  # noqa: E402
+import wsph
+from scenes.horizontal_deck import SNAPSHOTS as DECK_SNAPSHOTS
+from tools import REPO
+from wsph import waves
+from wsph.bodies import BodySpec, penetration
+from wsph.cli import ProgressDisplay
+from wsph.geometry import Polygon
+from wsph.output import atomic_write_bytes, atomic_write_json, read_probe_csv
 
 SCENES = {
-    "deck": os.path.join(checkout.REPO, "scenes", "horizontal_deck.py"),
-    "breakwater": os.path.join(checkout.REPO, "scenes", "perforated_breakwater.py"),
+    "deck": os.path.join(REPO, "scenes", "horizontal_deck.py"),
+    "breakwater": os.path.join(REPO, "scenes", "perforated_breakwater.py"),
 }
 EXIT_INCOMPLETE = 75
 EPS_T = 1e-9
 
 
 # ===================================================================================== run
-def _scene_module_attr(path, name, default=None):
-    spec = importlib.util.spec_from_file_location("paper_cases_" + os.path.basename(path)[:-3], path)
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return getattr(mod, name, default)
-
-
 def outputs_off(scene):
     """No VTK, USD or PNG (pyvista, pxr, matplotlib may be missing on the GPU machine)."""
     o = scene.output
@@ -172,7 +165,7 @@ def make_plan(args) -> tuple:
     plan = {"case": args.case, "scene": SCENES[args.case], "sets": sets, "t_end_arg": args.t_end}
     if args.case == "deck":
         snaps = (tuple(float(s) for s in args.snapshots.split(",")) if args.snapshots
-                 else tuple(_scene_module_attr(SCENES["deck"], "SNAPSHOTS")))
+                 else tuple(DECK_SNAPSHOTS))
         t_end = scene.t_end
         plan["snapshots"] = [round(t, 12) for t in snaps if t <= t_end + EPS_T]
         plan["deck"] = {"window": [min(snaps), max(snaps)], "T": float(scene.params["T"])}
@@ -430,17 +423,14 @@ def _load_snap(data, s):
 def inside_solids(geometry, snap, dx, skip=("piston",)) -> dict:
     """{body: (count, deepest [dx])} of the snapshot's particles inside each static body (the
     piston's polygon is its rest position, so it is skipped)."""
-    from wsph.geometry import Polygon
-
-    xz = np.c_[snap["x"], snap["z"]]
+    bodies = [BodySpec(name, Polygon(np.asarray(v, float))) for name, v in geometry["bodies"].items()
+              if name not in skip]
+    depth, solid = penetration(np.c_[snap["x"], snap["z"]], None, bodies)
     out = {}
-    for name, v in geometry["bodies"].items():
-        if name in skip:
-            continue
-        depth = -np.max(Polygon(np.asarray(v, float)).signed(xz), axis=1)  # > 0 inside (convex)
-        inside = depth > 0
+    for k, b in enumerate(bodies, start=1):
+        inside = solid == k
         if inside.any():
-            out[name] = (int(inside.sum()), float(depth[inside].max() / dx))
+            out[b.name] = (int(inside.sum()), float(depth[inside].max() / dx))
     return out
 
 
@@ -863,7 +853,7 @@ def cmd_report(args) -> int:
 
 # ===================================================================================== main
 def _parser():
-    p = argparse.ArgumentParser(prog="paper_cases.py", description=__doc__.split("\n")[0])
+    p = argparse.ArgumentParser(prog="python -m tools.validation.paper_cases", description=__doc__.split("\n")[0])
     sub = p.add_subparsers(dest="command", required=True)
     r = sub.add_parser("run", help="run a case (warp + numpy only)")
     r.add_argument("--case", choices=sorted(SCENES), required=True)
@@ -884,7 +874,7 @@ def _parser():
     q = sub.add_parser("report", help="figures and key numbers (matplotlib)")
     q.add_argument("--case", choices=sorted(SCENES), required=True)
     q.add_argument("--data", required=True, help="the --out folder of run")
-    q.add_argument("--figures", default=os.path.join(checkout.REPO, "docs", "figures"))
+    q.add_argument("--figures", default=os.path.join(REPO, "docs", "figures"))
     q.add_argument("--dpi", type=int, default=110)
     return p
 

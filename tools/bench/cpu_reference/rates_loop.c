@@ -1,5 +1,6 @@
 /* A hand-written single-thread C loop doing wsph's fluid interaction, for the CPU comparison of
- * tools/bench.py (issue: "keep the CPU within 2x of a hand-written C loop").
+ * `python -m tools.bench.bench --c-reference` (how far Warp's CPU path is from plain C; README
+ * "Performance").
  *
  * Same work per particle as one wsph force evaluation on the still block without walls:
  * particles sorted by cell (cells of (R + skin)/2, 5 row spans cut to the circle), pairs with

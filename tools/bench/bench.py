@@ -57,11 +57,11 @@ The eager step wall without instrumentation is reported too; ``unattributed``
 = that wall - the sum of the groups (host work outside launches; on CUDA the
 launch latency hidden by asynchronous launches makes it negative).
 
-Usage (repo root): PYTHONPATH=. python tools/bench.py [--quick] [--case walls block]
+Usage (repo root): python -m tools.bench.bench [--quick] [--case walls block]
                    [--sizes 2e4 8e4] [--devices cpu cuda] [--steps N] [--target-seconds S]
-                   [--cpu-max 1e5] [--profile [--profile-steps 3]] [--out PATH]
+                   [--cpu-max 1e5] [--profile [--profile-steps 3]] [--c-reference] [--out PATH]
 ``--quick``: CPU only, walls at 5e3 and 2e4 with 2 steps (block: 1e4 3e4, 3 steps).
-Imports only warp, numpy and wsph (works from a plain source checkout).
+Imports only warp, numpy and wsph (a plain source tree with PYTHONPATH=$PWD will do).
 """
 from __future__ import annotations
 
@@ -80,21 +80,11 @@ import time
 import numpy as np
 import warp as wp
 
+from tools import REPO
+from wsph.fluid import FluidSolver
+from wsph.numerics import Numerics
+
 wp.config.log_level = getattr(wp, "LOG_WARNING", 30)  # no init banner / module-load lines
-REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-
-
-def _import_wsph():
-    """Import wsph from this checkout (tools/checkout.py maps kernels/ when not installed)."""
-    sys.path.insert(0, os.path.join(REPO, "tools"))
-    import checkout  # noqa: F401
-    from wsph.fluid import FluidSolver
-    from wsph.numerics import Numerics
-
-    return FluidSolver, Numerics
-
-
-FluidSolver, Numerics = _import_wsph()
 
 H, G, RHO0 = 1.0, 9.81, 1000.0
 BATCH_TIME = 0.05  # block case: simulated time per batch, in units of sqrt(H/g)
@@ -114,7 +104,7 @@ CASE_TEXT = {
 
 
 def parse_args(argv=None):
-    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m tools.bench.bench", description=__doc__.split("\n\n")[0])
     p.add_argument("--case", nargs="+", choices=CASES, default=["walls"],
                    help="benchmark case(s): walls (tank + thin plate, default) and/or block (free block)")
     p.add_argument("--sizes", type=float, nargs="+", default=None,
@@ -130,7 +120,7 @@ def parse_args(argv=None):
     p.add_argument("--quick", action="store_true",
                    help="CPU only; walls 5e3 2e4, 2 steps (block 1e4 3e4, 3 steps)")
     p.add_argument("--c-reference", action="store_true",
-                   help="also build and time tools/cpu_reference/rates_loop.c (gcc) at each CPU block size")
+                   help="also build and time tools/bench/cpu_reference/rates_loop.c (gcc) at each CPU block size")
     a = p.parse_args(argv)
     a.case = list(dict.fromkeys(a.case))
     if a.quick:
@@ -594,12 +584,12 @@ def print_table(results, notes):
 
 def c_reference(n_target: float, evals: int = 20) -> dict | None:
     """ns per particle per evaluation of the hand-written single-thread C loop
-    (tools/cpu_reference/rates_loop.c: the block case's interaction, same cells, same formulas,
+    (tools/bench/cpu_reference/rates_loop.c: the block case's interaction, same cells, same formulas,
     float32, gcc -O3 -march=native -ffast-math) on a side x side lattice, side = round(sqrt(N))."""
     import shutil
     import tempfile
 
-    src = os.path.join(REPO, "tools", "cpu_reference", "rates_loop.c")
+    src = os.path.join(os.path.dirname(os.path.abspath(__file__)), "cpu_reference", "rates_loop.c")
     cc = shutil.which("gcc") or shutil.which("cc")
     if cc is None:
         return None

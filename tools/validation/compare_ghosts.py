@@ -2,8 +2,8 @@
 perforated breakwater"): (a) dx = s/4 multi-node, (b) dx = s/8 classical, (c) dx = s/8 multi-node,
 the same simulated span on the same device.
 
-    python tools/compare_ghosts.py --device cuda --t-end 2.0
-    python tools/compare_ghosts.py --device cpu --t-end 0.005     # a short span on the CPU
+    python -m tools.validation.compare_ghosts --device cuda --t-end 2.0
+    python -m tools.validation.compare_ghosts --device cpu --t-end 0.005     # a short span on the CPU
 
 Reports particle counts, steps, wall time, the ratios the paper gives (run time of (a) about
 20.5 % of (b); (c) about 2 % slower than (b)) and how close (a) and (b) are in the wall pressures.
@@ -19,15 +19,13 @@ import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import checkout  # noqa: E402,F401  (plain checkouts: kernels/ as wsph.kernels)
+import warp as wp
 
-import warp as wp  # noqa: E402
+import wsph
+from tools import REPO
+from wsph.simulation import Simulation
 
-import wsph  # noqa: E402
-from wsph.simulation import Simulation  # noqa: E402
-
-SCENE = os.path.join(checkout.REPO, "scenes", "perforated_breakwater.py")
+SCENE = os.path.join(REPO, "scenes", "perforated_breakwater.py")
 CASES = (("a", "multi", 4), ("b", "classical", 8), ("c", "multi", 8))
 
 
@@ -65,11 +63,11 @@ def closeness(a, b):
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser()
+    p = argparse.ArgumentParser(prog="python -m tools.validation.compare_ghosts", description=__doc__.splitlines()[0])
     p.add_argument("--device", default=None)
     p.add_argument("--t-end", type=float, default=2.0)
     p.add_argument("--s", type=float, default=0.018, help="front-wall thickness [m]")
-    p.add_argument("--out", default=os.path.join(checkout.REPO, "runs", "compare_ghosts.json"))
+    p.add_argument("--out", default=os.path.join(REPO, "runs", "compare_ghosts.json"))
     args = p.parse_args(argv)
     wp.config.log_level = getattr(wp, "LOG_WARNING", 30)
     res = {}
