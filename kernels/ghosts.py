@@ -177,7 +177,7 @@ def write_ghost_slot(s: int, g: int, b: int, xg: wp.vec2, xn: wp.vec2, share: fl
     # A wall does not pull on a film: at a node near a free surface the linear MLS extrapolates
     # the film's profile into suction (-0.1 to -2 kPa), and the ghosts then drew a film moving
     # at 0.3 m/s towards a dry wall 0.25 dx into it within 0.12 s, one at 1 m/s 2.4 dx
-    # (tools/film_wall.py). Deeper nodes keep their tension (a paddle's suction stroke).
+    # (tests/test_walls.py::test_film_against_a_dry_wall_stays_out). Deeper nodes keep their tension (a paddle's suction stroke).
     if res.weight < IMMERSED * ghosts.full_weight[s]:
         p_g = wp.max(p_g, 0.0)
     n = ghosts.node_normal[s]

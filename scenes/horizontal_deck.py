@@ -49,7 +49,7 @@ def build(dx=None, depth=0.65, L=9.0, stroke_half=0.25, T=2.0, paddle_start="sin
     deviation at the outputs 0.196 (t = 3.40 s, in the breaking crest 1.5 m behind the deck).
     Those speeds put the slam at a Mach number of 0.3, where the paper's rule (c0 such that the
     density varies by less than 1 %) asks for c0 of about 80 m/s (`--set c0=80`, dt 3.2 x smaller,
-    not run at full resolution). The micro-case `tools/slam_plate.py` suggests that it would not
+    not run at full resolution). The micro-case `tools/studies/slam_plate.py` suggests that it would not
     by itself keep water out of the deck. The default keeps the published run's c0.
     """
     dx = dx if dx is not None else deck_thickness / 4

@@ -14,7 +14,7 @@ Measured on CPU (delta diffusion; max over the 10 times of |a_sph - a|/a, same f
     n    particles  steps   err a     err b
     20      1264     150    0.437 %   0.289 %
     40      5024     290    0.144 %   0.035 %
-    80     20108     577    0.174 %   0.023 %     (tools/drop_convergence.py, not run here)
+    80     20108     577    0.174 %   0.023 %     (tools/validation/drop_convergence.py, not run here)
 
 and hybrid diffusion at n = 20 gives the same to 1e-3 % (no gravity: the density
 jumps stay far below Drho_A = 3 kg/m^3, so hybrid is delta everywhere).

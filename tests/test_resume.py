@@ -264,7 +264,7 @@ def test_resume_without_any_checkpoint_starts_over(tmp_path):
 
 
 def test_resume_keeps_an_output_schedule_set_through_the_api(tmp_path):
-    """A run whose outputs were changed in code (VTK and USD off, as tools/paper_cases.py does on a
+    """A run whose outputs were changed in code (VTK and USD off, as tools/validation/paper_cases.py does on a
     machine without pyvista) resumes with the same schedule: the scene script alone would switch
     them back on."""
     import wsph

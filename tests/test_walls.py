@@ -1,7 +1,7 @@
 """Solid walls (fixed ghosts, Marrone et al. 2011): geometry, motion, and CI-size physics.
 
 The full-resolution versions of the physics checks run in ``make validate``
-(tools/validate.py, report in runs/validation/report.md).
+(tools/validation/validate.py, report in runs/validation/report.md).
 """
 import math
 import os

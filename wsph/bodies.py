@@ -96,7 +96,7 @@ class Layout:
             # static bodies: multi-node whatever their thickness (docs/design.md, "Ghost kinds": single-node behaviour
             # away from the corners follows from the geometry). At a convex corner a single node
             # across the nearest face leaves the ghosts of a dry face without support for the
-            # water on the other face, which then flows into the body (tools/corner_jet.py: 3.55 dx
+            # water on the other face, which then flows into the body (tools/studies/corner_jet.py: 3.55 dx
             # deep with classical ghosts, 0.75 dx with multi-node, 10 dx thick). Moving bodies
             # (the piston) keep the classical rule when thick.
             return "multi" if thin or b.motion is None else "classical"

@@ -35,7 +35,7 @@ class SolidSet:
     """
 
     #: CUDA threads sharing one node slot's neighbour loops (one warp); WSPH_GHOST_LANES=1 gives
-    #: the one-thread-per-slot launch (a fallback and a baseline for tools/bench.py)
+    #: the one-thread-per-slot launch (a fallback and a baseline for tools/bench/bench.py)
     GHOST_LANES = int(os.environ.get("WSPH_GHOST_LANES", "32"))
 
     def __init__(self, container, bodies, blocks, numerics, device, r_search):

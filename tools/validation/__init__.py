@@ -6,6 +6,8 @@
 * ``drop_convergence``: convergence of Monaghan's elliptical drop with resolution;
 * ``paper_cases``: the paper's horizontal deck (Figs. 4-6) and perforated breakwater (Figs. 7-10),
   run headless and resumable, then reported;
+* ``deck_forcing``: the deck's wave, clock and rear-deck peak per stroke and paddle start, from
+  ``paper_cases`` runs (the table of docs/known-issues.md, "Horizontal deck");
 * ``compare_ghosts``: the paper's cost comparison of multi-node and classical ghosts on the
   breakwater;
 * ``ghost_figure``: the README's figure of a thin plate's multi-node ghosts (paper Figs. 2-3).
