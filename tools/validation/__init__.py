@@ -10,5 +10,8 @@
   ``paper_cases`` runs (the table of docs/known-issues.md, "Horizontal deck");
 * ``compare_ghosts``: the paper's cost comparison of multi-node and classical ghosts on the
   breakwater;
+* ``fingerprint``: a bitwise fingerprint of every scene at CI size on the CPU, compared with an
+  earlier one (``docs/validation/fingerprint_cpu_e219f54.json``: the code before the package's
+  reorganisation) to show that a change leaves the numerics as they were;
 * ``ghost_figure``: the README's figure of a thin plate's multi-node ghosts (paper Figs. 2-3).
 """
