@@ -6,6 +6,10 @@ from their geometry alone (warp-free; the device side is ``wsph.solids``).
   (docs/design.md, "Ghost kinds"): ``ghosts="auto"`` is multi-node for static bodies and for
   moving bodies thinner than 2R with water on opposite faces, classical otherwise; classical
   ghosts on a thin body with water on both sides are refused before any step.
+* ``check_solids``: the placement rules checked before any step (docs/design.md, "Contracts"):
+  static bodies do not overlap, no body is entirely outside the container, no static body lies
+  across a container wall (touching or standing on one is allowed; moving bodies may cross a
+  wall: the piston reaches R below the bed).
 * ``penetration``: how deep fluid particles are inside the solids (the one definition used by the
   run log, the validation and the paper-case reports).
 """
@@ -16,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
-from .geometry import Polygon, line_intersection
+from .geometry import Polygon, common_area, line_intersection, segment_inside
 
 GHOST_MODES = ("auto", "multi", "classical")
 SLIP = ("free", "no")
@@ -116,6 +120,42 @@ class Layout:
                 nn = (q - p) / max(np.linalg.norm(q - p), 1e-30)
                 out.append((q, nn, int(j)))
         return out
+
+
+def check_solids(container: ContainerSpec | None, bodies, dx: float) -> None:
+    """Refuse solids placed so that the ghost model cannot hold (docs/design.md, "Contracts").
+
+    * two static bodies sharing positive area (more than 1e-6 dx^2; touching faces are allowed);
+    * a body entirely outside the container (no water reaches it; a static body's ghosts are laid
+      out inside the container only);
+    * a static body across a container wall: a wall face passing more than 1e-6 dx inside it, so
+      that part of it is inside, part outside (touching or standing on a wall is allowed). A
+      moving body may cross a wall (the piston reaches R below the bed by design).
+    """
+    area_tol, margin = 1e-6 * dx * dx, 1e-6 * dx
+    if container is not None:
+        cp = container.polygon
+        walls = [k for k in range(cp.n_faces) if k not in container.open_faces]
+        for b in bodies:
+            if common_area(cp.vertices, b.polygon) <= area_tol:
+                raise InputError(f"body '{b.name}' is entirely outside the container, where no water reaches "
+                                 f"it: move it inside or enlarge the container")
+            if b.motion is not None:
+                continue
+            for k in walls:
+                if segment_inside(cp.a[k], cp.b[k], b.polygon, margin) > margin:
+                    a, e = cp.a[k], cp.b[k]
+                    raise InputError(
+                        f"body '{b.name}' lies across the container wall ({a[0]:.6g}, {a[1]:.6g}) -> ({e[0]:.6g}, "
+                        f"{e[1]:.6g}): part of it is inside the container, part outside; a static body may "
+                        f"touch a wall or stand on it, not cross it")
+    static = [b for b in bodies if b.motion is None]
+    for i, b1 in enumerate(static):
+        for b2 in static[i + 1:]:
+            area = common_area(b1.polygon.vertices, b2.polygon)
+            if area > area_tol:
+                raise InputError(f"bodies '{b1.name}' and '{b2.name}' overlap ({area:.4g} m^2 in common): "
+                                 f"solid bodies may touch but not overlap; split or move them")
 
 
 def penetration(x, container: ContainerSpec | None, bodies, offsets=None) -> tuple[np.ndarray, np.ndarray]:

@@ -59,7 +59,8 @@ def container_ghosts(lay: Layout, origin) -> GhostBlock:
     cont = lay.container
     poly, dx, R = cont.polygon, lay.dx, lay.R
     wet = np.array([k not in cont.open_faces for k in range(poly.n_faces)])
-    pts = lattice_in_box(poly.vertices.min(0) - R, poly.vertices.max(0) + R, dx, origin)
+    pts = lattice_in_box(poly.vertices.min(0) - R, poly.vertices.max(0) + R, dx, origin,
+                         what="the container's ghost lattice")
     dseg = poly.segment_distance(pts)
     dseg[:, ~wet] = np.inf
     keep = ~poly.contains(pts) & (dseg.min(axis=1) < R)
@@ -98,7 +99,7 @@ def body_ghosts(lay: Layout, bi: int, b: BodySpec) -> GhostBlock:
     poly, dx, R = b.polygon, lay.dx, lay.R
     mode = lay.body_mode(b)
     wet = lay.body_wet_faces(b)
-    pts = body_lattice(poly, dx)
+    pts = body_lattice(poly, dx, what=f"the ghost lattice of body '{b.name}'")
     if lay.container is not None:
         pts = pts[lay.container.polygon.contains(pts) | (b.motion is not None)]
     dseg = poly.segment_distance(pts)

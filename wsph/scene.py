@@ -20,9 +20,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bodies import SLIP, BodySpec, ContainerSpec, Layout
+from .bodies import SLIP, BodySpec, ContainerSpec, Layout, check_solids
 from .errors import InputError
 from .geometry import Polygon, lattice_in_box
+from .limits import time_count
 from .numerics import Numerics
 
 
@@ -104,7 +105,7 @@ class OutputSchedule:
     quiver: bool = False
 
     def times(self, t_end: float, t_start: float = 0.0) -> list:
-        n = int(math.floor(t_end / self.every + 1e-9))
+        n = time_count(t_end, self.every, "output")  # refused above wsph.limits.MAX_TIMES
         ts = [round(k * self.every, 12) for k in range(n + 1)]
         if t_end - ts[-1] > 1e-9 * max(1.0, t_end):
             ts.append(t_end)
@@ -207,11 +208,17 @@ class Scene:
 
     # -- solids ---------------------------------------------------------------------
     def set_container(self, vertices, open_faces=(), slip="free") -> "Scene":
-        """The fluid region: inside of the polygon ``vertices``; ``open_faces`` (indices of
-        the edges vertices[k] -> vertices[k+1], counter-clockwise) carry no wall."""
-        poly = Polygon(vertices)
+        """The fluid region: inside of the polygon ``vertices`` (either orientation); ``open_faces``
+        (indices k of the edges vertices[k] -> vertices[k+1] in the order given) carry no wall."""
+        poly = _polygon("container", vertices)
+        try:
+            open_faces = tuple(sorted({poly.face_index(k) for k in open_faces}))
+        except TypeError:
+            raise InputError(f"container: open_faces must be face indices, got {open_faces!r}") from None
+        except InputError as e:
+            raise InputError(f"container: open_faces: {e}") from None
         for k, (a, b) in enumerate(zip(poly.a, poly.b)):
-            if k in tuple(open_faces):
+            if k in open_faces:
                 continue
             for axis in (0, 1):
                 if abs(a[axis] - b[axis]) < 1e-12 and abs(a[axis] / self.dx - round(a[axis] / self.dx)) > 1e-6:
@@ -222,7 +229,7 @@ class Scene:
                         f"scene.snap({a[axis]:.6g}) = {self.snap(a[axis]):.6g}")
         if slip not in SLIP:
             raise InputError(f"container slip must be one of {SLIP}, got {slip!r}")
-        self.container = ContainerSpec(poly, tuple(int(k) for k in open_faces), slip)
+        self.container = ContainerSpec(poly, open_faces, slip)
         return self
 
     def tank(self, x0, x1, z0, z1, slip="free") -> "Scene":
@@ -239,10 +246,19 @@ class Scene:
         return self
 
     def body(self, name, vertices, ghosts="auto", slip="free", motion=None, wet_faces=None) -> "Scene":
-        """A convex solid body (any orientation). ghosts: "auto" | "multi" | "classical"."""
+        """A convex solid body (any orientation). ghosts: "auto" | "multi" | "classical";
+        ``wet_faces``: indices k of the edges vertices[k] -> vertices[k+1] in the order given."""
         if any(b.name == name for b in self.bodies):
             raise InputError(f"two bodies are named {name!r}")
-        self.bodies.append(BodySpec(str(name), Polygon(vertices), ghosts, slip, motion, wet_faces))
+        poly = _polygon(f"body '{name}'", vertices)
+        if wet_faces is not None:
+            try:
+                wet_faces = tuple(sorted({poly.face_index(k) for k in wet_faces}))
+            except TypeError:
+                raise InputError(f"body '{name}': wet_faces must be face indices, got {wet_faces!r}") from None
+            except InputError as e:
+                raise InputError(f"body '{name}': wet_faces: {e}") from None
+        self.bodies.append(BodySpec(str(name), poly, ghosts, slip, motion, wet_faces))
         return self
 
     def rectangle(self, name, x0, x1, z0, z1, **kw) -> "Scene":
@@ -273,11 +289,18 @@ class Scene:
         return self
 
     def face_probes(self, body, face, prefix=None, spacing=None) -> list:
-        """Probes every ``spacing`` (default dx) along face ``face`` of ``body``; returns their names."""
+        """Probes every ``spacing`` (default dx) along face ``face`` of ``body`` (its index in the
+        vertices as given); returns their names."""
         b = next((b for b in self.bodies if b.name == body), None)
         if b is None:
             raise InputError(f"face_probes: no body named {body!r}")
-        a, e = b.polygon.a[face], b.polygon.b[face]
+        try:
+            f = b.polygon.face_index(face)
+        except InputError as e:
+            raise InputError(f"face_probes on body '{body}': {e}") from None
+        a, e = b.polygon.a[f], b.polygon.b[f]
+        if b.polygon.reversed:
+            a, e = e, a
         length = float(np.linalg.norm(e - a))
         n = max(1, int(round(length / (spacing or self.dx))))
         names = []
@@ -299,6 +322,8 @@ class Scene:
 
     def load(self, body) -> "Scene":
         """Force and moment on ``body`` (and per face) from the pressure on its wetted faces."""
+        if any(ld.body == str(body) for ld in self.loads):
+            raise InputError(f"load on body {str(body)!r} asked twice (each body's load is recorded once)")
         self.loads.append(LoadSpec(str(body)))
         return self
 
@@ -331,7 +356,7 @@ class Scene:
         Walls placed on multiples of dx then sit dx/2 from the nearest particles,
         and ghost lattices continue the fluid's.
         """
-        pts = lattice_in_box((x0, z0), (x1, z1), self.dx)
+        pts = lattice_in_box((x0, z0), (x1, z1), self.dx, what=f"fluid block [{x0}, {x1}] x [{z0}, {z1}]")
         if len(pts) == 0:
             raise InputError(f"fluid block [{x0}, {x1}] x [{z0}, {z1}] holds no particle at dx = {self.dx}")
         return pts
@@ -398,6 +423,7 @@ class Scene:
         """Every check that needs no device; raises InputError."""
         x, _, _ = self.fluid_arrays()
         self.numerics()
+        self.check_time_counts(self.t_end)
         if self.domain is None:
             pad = 10 * self.dx
             lo, hi = x.min(axis=0), x.max(axis=0)
@@ -417,6 +443,12 @@ class Scene:
         if self.output.field not in ("p", "rho", "u", "w", "speed"):
             raise InputError(f"output field must be p, rho, u, w or speed, got {self.output.field!r}")
 
+
+    def check_time_counts(self, t_end):
+        """Refuse a span whose output or probe times would be more than ``wsph.limits.MAX_TIMES``."""
+        time_count(t_end, self.output.every, "output")
+        if self.probes or self.patches or self.gauges or self.loads:
+            time_count(t_end, self.probe_every or self.output.every, "probe")
 
     def _validate_measurements(self):
         xmin, xmax, zmin, zmax = self.domain
@@ -442,6 +474,7 @@ class Scene:
                 raise InputError(f"load on unknown body {ld.body!r}; bodies: {sorted(names)}")
 
     def _validate_solids(self, x):
+        check_solids(self.container, self.bodies, self.dx)  # overlaps, bodies outside or across a wall
         if self.container is not None:
             inside = self.container.polygon.contains(x)
             if not inside.all():
@@ -465,6 +498,13 @@ class Scene:
         for b in self.bodies:
             keep &= np.max(b.polygon.signed(x), axis=1) > 0
         return x[keep]
+
+
+def _polygon(what: str, vertices) -> Polygon:
+    try:
+        return Polygon(vertices)
+    except InputError as e:
+        raise InputError(f"{what}: {e}") from None
 
 
 # -- loading scene scripts -------------------------------------------------------
@@ -526,6 +566,9 @@ def parse_value(name: str, text: str, default):
 def _import_build(path: str):
     if not os.path.isfile(path):
         raise InputError(f"scene file not found: {path}")
+    if os.path.splitext(path)[1] != ".py":
+        raise InputError(f"scene file {path} does not end in .py: a scene is a Python file defining "
+                         f"build(**params)")
     mod_name = "wsph_scene_" + os.path.splitext(os.path.basename(path))[0].replace("-", "_")
     spec = importlib.util.spec_from_file_location(mod_name, path)
     module = importlib.util.module_from_spec(spec)

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bodies import penetration
+from .limits import check_device_memory, time_count
 from .errors import InputError, RunError
 from .run_folder import RunFolder
 from .scene import Scene, load_scene
@@ -102,6 +103,7 @@ class Simulation:
         if out is not None and _resume is None:
             RunFolder.check_writable(out, overwrite)  # before the device: bad input stays cheap
         self.device = _resolve_device(device)
+        check_device_memory(scene, self.numerics, self.device)  # before the solver allocates
         self.command = list(command) if command is not None else list(sys.argv)
         self.folder = None
         x, u, p = scene.fluid_arrays()
@@ -262,7 +264,7 @@ class Simulation:
         probes = []
         if self.measure is not None:
             every = self.scene.probe_every or self.scene.output.every
-            n = int(math.floor(t_end / every + 1e-9))
+            n = time_count(t_end, every, "probe")  # refused above wsph.limits.MAX_TIMES
             probes = [round(k * every, 12) for k in range(n + 1) if k * every > t0 + 1e-12 * max(1.0, t_end)]
         merged = {}
         for t in outs:
@@ -316,6 +318,7 @@ class Simulation:
                 raise InputError(f"t_end must be a number > 0, got {t_end!r}")
             self.t_end = float(t_end)
         t_end = self.t_end
+        self.scene.check_time_counts(t_end)
         sol = self.solver
         t0 = sol.t
         if t_end < t0 - 1e-12 * max(1.0, t0):
