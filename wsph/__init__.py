@@ -33,7 +33,7 @@ def _kernels_of_a_source_checkout():
 
 _kernels_of_a_source_checkout()
 
-from .errors import InputError, RunError  # noqa: E402
+from .errors import InputError, OutputError, RunError, Stopped  # noqa: E402
 from .numerics import Numerics  # noqa: E402
 from .scene import Scene, load_scene, parse_sets  # noqa: E402
 
@@ -47,4 +47,5 @@ def __getattr__(name):
     raise AttributeError(name)
 
 
-__all__ = ["InputError", "RunError", "Numerics", "Scene", "load_scene", "parse_sets", "Simulation", "__version__"]
+__all__ = ["InputError", "RunError", "Stopped", "OutputError", "Numerics", "Scene", "load_scene", "parse_sets",
+           "Simulation", "__version__"]

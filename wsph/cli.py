@@ -5,17 +5,24 @@
     wsph info
 
 Exit codes: 0 done, 2 bad input (nothing written), 3 the run left the model's
-validity (RunError; the last good checkpoint is kept), 130 interrupted (Ctrl-C;
-``wsph resume`` continues from the last checkpoint).
+validity (RunError; the last good checkpoint is kept), 4 a file of the run folder could
+not be written (OutputError: disk full...; the newest good checkpoint is named), 130
+interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM, what a batch scheduler sends at its
+time limit). On SIGINT or SIGTERM the run checkpoints its state between two steps and saves
+its outputs (``Simulation.request_stop``), so ``wsph resume DIR`` continues bitwise; a second
+signal while it does stops at once, from the newest checkpoint already written. Before the
+solver exists a signal ends the command at once, with one line.
 """
 from __future__ import annotations
 
 import argparse
 import math
 import os
+import signal
 import sys
+import threading
 
-from .errors import InputError, RunError
+from .errors import InputError, OutputError, RunError, Stopped
 from .scene import parse_sets
 
 
@@ -49,6 +56,79 @@ class ProgressDisplay:
         if self.bar is not None:
             self.bar.close()
             self.bar = None
+
+
+_EXIT_CODES = {signal.SIGINT: 130, signal.SIGTERM: 143}
+
+
+class _Signalled(BaseException):
+    """A signal that ends the command at once: before the solver exists, or a second one while
+    the run stops."""
+
+    def __init__(self, signum):
+        super().__init__(signum)
+        self.signum = signum
+
+
+class StopSignals:
+    """SIGINT and SIGTERM while ``main`` runs (the previous handlers come back afterwards; a
+    signal the parent set to be ignored, as ``nohup`` or a background job does, stays ignored).
+
+    Until ``sim`` is set, a signal raises at once (nothing to save yet). Then the first one asks
+    the run to stop (``Simulation.request_stop``: a checkpoint between two steps, the outputs
+    saved, ``Stopped``) and a second one raises at once, leaving the newest checkpoint already
+    written (every file is written atomically). After a raise, or once ``quiet`` is set, signals
+    are ignored, so that the messages come out whole.
+    """
+
+    def __init__(self):
+        self.sim = None
+        self.signum = None  # the first signal received
+        self.stopping = False  # a stop was requested of sim
+        self.quiet = False
+        self._previous = {}
+
+    def install(self) -> "StopSignals":
+        if threading.current_thread() is not threading.main_thread():
+            return self  # signal handlers can only be set from the main thread
+        for sig in _EXIT_CODES:
+            old = signal.getsignal(sig)
+            if old == signal.SIG_IGN:
+                continue
+            self._previous[sig] = old if old is not None else signal.SIG_DFL
+            signal.signal(sig, self._handle)
+        return self
+
+    def restore(self) -> None:
+        self.quiet = True
+        for sig, old in self._previous.items():
+            signal.signal(sig, old)
+        self._previous = {}
+
+    def exit_code(self, signum=None) -> int:
+        signum = signum or self.signum or signal.SIGINT
+        return _EXIT_CODES.get(signum, 128 + int(signum))
+
+    def _handle(self, signum, frame):
+        if self.quiet:
+            return
+        if self.sim is not None and not self.stopping:
+            self.signum, self.stopping = signum, True
+            self.sim.request_stop(signal.Signals(signum).name)
+            return
+        self.signum = self.signum or signum
+        self.quiet = True
+        raise _Signalled(signum)
+
+
+def _stop_words(signum) -> str:
+    return "interrupted" if signum in (None, signal.SIGINT) else f"terminated ({signal.Signals(signum).name})"
+
+
+def _resume_hint(sim) -> str:
+    if sim is None or sim.folder is None:
+        return ""
+    return f"; continue with: wsph resume {sim.folder.path}"
 
 
 def _positive_time(text):
@@ -113,15 +193,25 @@ def _summary(sim, record):
 
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
-    import warp as wp
-
-    # module-load and init lines are noise on a command line (warp >= 1.10: log_level)
-    if hasattr(wp, "LOG_WARNING"):
-        wp.config.log_level = wp.LOG_WARNING
-    else:
-        wp.config.quiet = True
-    sim = None
+    signals = StopSignals().install()
     try:
+        return _main(args, argv, signals)
+    except _Signalled as e:  # one that came while an error's message was being printed
+        return signals.exit_code(e.signum)
+    finally:
+        signals.restore()
+
+
+def _main(args, argv, signals) -> int:
+    sim = out = None
+    try:
+        import warp as wp
+
+        # module-load and init lines are noise on a command line (warp >= 1.10: log_level)
+        if hasattr(wp, "LOG_WARNING"):
+            wp.config.log_level = wp.LOG_WARNING
+        else:
+            wp.config.quiet = True
         if args.command == "info":
             _info()
             return 0
@@ -138,11 +228,13 @@ def main(argv=None) -> int:
                              command=["wsph"] + list(argv if argv is not None else sys.argv[1:]))
         else:
             sim = Simulation.resume(args.folder, device=args.device, t_end=t_end)
+        signals.sim = sim  # from here a signal asks the run to stop at its next check
         display = ProgressDisplay(sim.scene.name, quiet=args.quiet)
         try:
             record = sim.run(progress=display)
         finally:
             display.close()
+        signals.quiet = True
         _summary(sim, record)
         return 0
     except InputError as e:
@@ -151,12 +243,34 @@ def main(argv=None) -> int:
     except RunError as e:
         print(f"wsph: {e}", file=sys.stderr)
         return 3
-    except KeyboardInterrupt:
-        where = ""
-        if sim is not None and sim.folder is not None:
-            where = f" at t = {sim.t:.6g} s; continue with: wsph resume {sim.folder.path}"
-        print(f"\nwsph: interrupted{where}", file=sys.stderr)
-        return 130
+    except Stopped as e:
+        signals.quiet = True
+        ckpt = f" (checkpoint {os.path.basename(e.checkpoint)})" if e.checkpoint else ""
+        print(f"wsph: {_stop_words(signals.signum)} at t = {e.t:.6g} s{_resume_hint(sim)}{ckpt}", file=sys.stderr)
+        return signals.exit_code()
+    except OutputError as e:
+        print(f"wsph: {e}{_resume_hint(sim)}", file=sys.stderr)
+        return 4
+    except OSError as e:  # a write outside the run loop (a resume rewriting the log...)
+        print(f"wsph: {e}{_resume_hint(sim)}", file=sys.stderr)
+        return 4
+    except (_Signalled, KeyboardInterrupt) as e:
+        signals.quiet = True
+        signum = getattr(e, "signum", signal.SIGINT)
+        if sim is None:
+            where = " before the first step"
+            folder = args.folder if args.command == "resume" else out
+            if folder is not None and os.path.isfile(os.path.join(folder, "config.json")):
+                where += f"; continue with: wsph resume {os.path.abspath(folder)}"
+        else:
+            ckpt = sim.newest_checkpoint()
+            where = f" at t = {sim.t:.6g} s"
+            if signals.stopping:  # a second signal: the stop's own checkpoint may not have been written
+                signum = signals.signum
+                where = f" again while stopping, at t = {sim.t:.6g} s; this state is not saved"
+            where += (f"; newest checkpoint {os.path.basename(ckpt)}" if ckpt else "") + _resume_hint(sim)
+        print(f"wsph: {_stop_words(signum)}{where}", file=sys.stderr)
+        return signals.exit_code(signum)
 
 
 if __name__ == "__main__":

@@ -1,4 +1,5 @@
-"""The two kinds of failure a user sees."""
+"""What a user sees when a run does not end normally: bad input, a run that left the model's
+validity, a run stopped on request, a file that could not be written."""
 
 
 class InputError(ValueError):
@@ -17,4 +18,35 @@ class RunError(RuntimeError):
         self.t = t
         self.ids = list(ids)
         self.positions = [tuple(p) for p in positions]
+        self.checkpoint = checkpoint
+
+
+class Stopped(Exception):
+    """``Simulation.run`` stopped on request (``Simulation.request_stop``; the ``wsph`` command
+    asks on SIGINT and SIGTERM), between two steps, after writing a checkpoint of that state and
+    saving every output, so that a resume continues bitwise (docs/design.md, "Contracts").
+
+    ``reason`` is what ``request_stop`` was given, ``t`` the simulated time, ``checkpoint`` the
+    checkpoint written (None without a run folder).
+    """
+
+    def __init__(self, message, reason=None, t=None, checkpoint=None):
+        super().__init__(message)
+        self.reason = reason
+        self.t = t
+        self.checkpoint = checkpoint
+
+
+class OutputError(RuntimeError):
+    """A file of the run folder could not be written (disk full, quota, permissions): an
+    ``OSError`` while writing an output or a checkpoint. ``path`` is the file, ``errno`` the
+    error number, ``t`` the simulated time, ``checkpoint`` the newest good checkpoint (files are
+    written atomically, so the one being written when it failed is not left behind half-done).
+    """
+
+    def __init__(self, message, path=None, errno=None, t=None, checkpoint=None):
+        super().__init__(message)
+        self.path = path
+        self.errno = errno
+        self.t = t
         self.checkpoint = checkpoint

@@ -13,10 +13,16 @@ RunError naming the time, the particles and the last good checkpoint. A scene
 whose initial state already fails the checks is an InputError (nothing written).
 ``Simulation.resume`` continues from the newest checkpoint (or from the start if
 a kill came before the first one), dropping outputs after it and temporary files.
+``Simulation.request_stop`` (the ``wsph`` command's SIGINT and SIGTERM) makes the loop
+checkpoint the state between two steps, save every output and raise ``Stopped``; an
+``OSError`` while writing the run folder (disk full) is one ``OutputError`` naming the file
+and the newest good checkpoint (docs/design.md, "Contracts").
 """
 from __future__ import annotations
 
+import contextlib
 import dataclasses
+import errno
 import json
 import math
 import os
@@ -29,7 +35,7 @@ import numpy as np
 
 from .bodies import penetration
 from .limits import check_device_memory, time_count
-from .errors import InputError, RunError
+from .errors import InputError, OutputError, RunError, Stopped
 from .run_folder import RunFolder
 from .scene import Scene, load_scene
 
@@ -131,12 +137,14 @@ class Simulation:
         self.last_checkpoint = None
         self._last_ckpt_steps = None
         self._last_output_t = None  # time of the last output written (None: not even t = 0)
+        self._stop_reason = None  # set by request_stop
         if _resume is not None:
             self.folder = _resume  # Simulation.resume opens the writers at the checkpoint time
         elif out is not None:
             self.folder = RunFolder.create(out, overwrite)
-            self.folder.write_config(self.config())
-            self._open_writers(fresh=True)
+            with self._writing():
+                self.folder.write_config(self.config())
+                self._open_writers(fresh=True)
         self.recorder.folder = self.folder
 
     # -- configuration ---------------------------------------------------------------
@@ -277,11 +285,68 @@ class Simulation:
         if self.folder is None:
             return None
         if self._usd is not None:
-            self._usd.save()
+            with self._writing(self._usd.path):
+                self._usd.save()
         meta = {"t": self.solver.t, "t_end": t_end, "ckpt_next": self._ckpt_next}
-        self.last_checkpoint = self.folder.save_checkpoint(self.solver.save_state(), meta)
+        with self._writing(self.folder.sub("checkpoints")):
+            self.last_checkpoint = self.folder.save_checkpoint(self.solver.save_state(), meta)
         self._last_ckpt_steps = self.solver.step_count
         return self.last_checkpoint
+
+    # -- stopping and write failures ----------------------------------------------------
+    def request_stop(self, reason: str = "stop requested") -> None:
+        """Ask ``run`` to stop: at its next check (after every chunk of steps, and between output
+        and probe times) it writes a checkpoint of that state, between two steps and after a
+        passing validity check, saves every output (USD; log, VTK and probe rows are on disk
+        already) and raises ``wsph.errors.Stopped``. ``Simulation.resume`` of the run folder, or
+        another ``run()`` of this object, then continues bitwise as if uninterrupted.
+
+        It only sets a flag, so a signal handler or another thread may call it (the ``wsph``
+        command does on SIGINT and SIGTERM). A request made before ``run()`` stops it at its
+        first check; one that comes too late for a run that then ends normally is dropped.
+        """
+        self._stop_reason = str(reason)
+
+    @property
+    def stop_requested(self) -> str | None:
+        """The reason given to ``request_stop`` while a stop is pending, else None."""
+        return self._stop_reason
+
+    def _stop(self, t_end):
+        reason, self._stop_reason = self._stop_reason, None
+        if self.folder is not None and self._last_ckpt_steps != self.solver.step_count:
+            self._checkpoint(t_end)  # saves the USD file first
+        ckpt = self.last_checkpoint if self.folder is not None else None
+        t = self.solver.t
+        raise Stopped(f"stopped ({reason}) at t = {t:.6g} s, step {self.solver.step_count}"
+                      + (f"; checkpoint: {ckpt}" if ckpt else ""), reason=reason, t=t, checkpoint=ckpt)
+
+    def newest_checkpoint(self) -> str | None:
+        """The newest checkpoint of the run folder (None: none yet, or no run folder)."""
+        if self.folder is None:
+            return None
+        if self.last_checkpoint and os.path.exists(self.last_checkpoint):
+            return self.last_checkpoint
+        cks = self.folder.checkpoints()
+        return cks[-1] if cks else None
+
+    @contextlib.contextmanager
+    def _writing(self, path=None):
+        """An OSError while writing the run folder (disk full, quota, permissions) becomes one
+        OutputError naming the file (wsph.output sets ``filename`` to the target of a failed
+        write; else ``path``) and the newest good checkpoint; nothing more is written after it."""
+        try:
+            yield
+        except OSError as e:
+            path = e.filename or path or (self.folder.path if self.folder is not None else None)
+            why = e.strerror or str(e)
+            code = errno.errorcode.get(e.errno) if e.errno else None
+            t = self.solver.t
+            ckpt = self.newest_checkpoint()
+            raise OutputError(f"cannot write {path}: {why}" + (f" ({code})" if code else "")
+                              + f" at t = {t:.6g} s; "
+                              + (f"newest good checkpoint: {ckpt}" if ckpt else "no checkpoint written yet"),
+                              path=path, errno=e.errno, t=t, checkpoint=ckpt) from e
 
     def _check_initial_state(self):
         """The scene's own initial state must pass the run-time checks: bad input, not a failed run."""
@@ -311,7 +376,15 @@ class Simulation:
 
         ``progress``: a callable taking a ``Progress``, called after every chunk of steps and at
         every output time (the CLI's progress bar and ``--quiet`` lines); None: silent.
+        Raises ``RunError`` when the run leaves the model's validity, ``Stopped`` after
+        ``request_stop``, ``OutputError`` when a file of the run folder cannot be written.
         """
+        with self._writing():
+            record = self._run(t_end, progress)
+        self._stop_reason = None  # a request that came after the last check: the run is done
+        return record
+
+    def _run(self, t_end, progress):
         if t_end is not None:
             if not (isinstance(t_end, (int, float)) and not isinstance(t_end, bool)
                     and math.isfinite(t_end) and t_end > 0):
@@ -353,8 +426,12 @@ class Simulation:
             if self.folder is not None and wallclock.time() - last_wall_ckpt[0] > self.scene.checkpoint_every_wall:
                 self._checkpoint(t_end)
                 last_wall_ckpt[0] = wallclock.time()
+            if self._stop_reason is not None:
+                self._stop(t_end)  # between two steps, after the check: a good state to resume from
 
         for t_out, is_output, is_probe in self._targets(t_end, t0):
+            if self._stop_reason is not None:
+                self._stop(t_end)  # between two output or probe times
             sol.advance_to(t_out, callback=on_chunk)
             self._check()
             if is_probe:

@@ -199,9 +199,13 @@ def empty_solids(device) -> SolidSet:
     s.n_ghosts, s.n_moving, s.max_displacement = 0, 0, 0.0
     _, s.cells = ghost_cells(np.zeros((0, 2)), np.zeros(0, int), [0], 1.0, device)
     sol = kbodies.Solids()
-    for name, dt in (("offset", wp.vec2), ("velocity", wp.vec2), ("accel", wp.vec2), ("face_a", wp.vec2),
-                     ("face_n", wp.vec2), ("face_first", wp.int32), ("face_count", wp.int32), ("moving", wp.int32)):
+    for name, dt in (("face_a", wp.vec2), ("face_n", wp.vec2), ("moving", wp.int32)):
         setattr(sol, name, _empty(dt, device))
+    # body 0 (the static frame) exists as in SolidSet: a probe reads offset[0] (a zero-size array
+    # there made a probe in a scene without walls read out of bounds)
+    for name, dt in (("offset", wp.vec2), ("velocity", wp.vec2), ("accel", wp.vec2), ("face_first", wp.int32),
+                     ("face_count", wp.int32)):
+        setattr(sol, name, _empty(dt, device, 1))
     g = kg.Ghosts()
     for name, dt in (("ref", wp.vec2), ("x", wp.vec2), ("body", wp.int32), ("sector_body", wp.int32),
                      ("no_slip", wp.int32), ("node_ref", wp.vec2), ("node_normal", wp.vec2),

@@ -57,7 +57,8 @@ def atomic_path(path: str | os.PathLike) -> Iterator[str]:
     The caller (or a library it calls) must create the file at the yielded path.
     The parent folder of ``path`` is created if missing. On any exception inside the
     ``with`` block the temporary file is deleted, ``path`` is untouched and the
-    exception propagates.
+    exception propagates (an ``OSError`` with ``filename`` = ``path`` when it named no file
+    or the temporary one).
 
     Example::
 
@@ -74,9 +75,11 @@ def atomic_path(path: str | os.PathLike) -> Iterator[str]:
             raise FileNotFoundError(f"atomic_path: nothing was written to {tmp} for {path}")
         _fsync_file(tmp)
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as e:
         with contextlib.suppress(OSError):
             os.remove(tmp)
+        if isinstance(e, OSError) and (e.filename is None or e.filename == tmp):
+            e.filename = path  # a failed write (disk full...) names its target, not the temporary
         raise
     _fsync_dir(folder)
 

@@ -88,10 +88,15 @@ class ProbeCSV:
         t = float(t)
         if t < self.last_t:
             raise ValueError(f"{self.path}: time {t} s is before the last row {self.last_t} s")
-        self._f.write(",".join([repr(t)] + [repr(float(v)) for v in vals]) + "\n")
-        self._f.flush()
-        if self.fsync:
-            os.fsync(self._f.fileno())
+        try:
+            self._f.write(",".join([repr(t)] + [repr(float(v)) for v in vals]) + "\n")
+            self._f.flush()
+            if self.fsync:
+                os.fsync(self._f.fileno())
+        except OSError as e:
+            if e.filename is None:
+                e.filename = self.path  # disk full...: name the file
+            raise
         self.last_t = t
 
     def close(self) -> None:

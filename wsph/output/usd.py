@@ -122,7 +122,14 @@ class USDPoints:
             if ids_attr is not None:
                 ids_attr.Set(Vt.Int64Array.FromNumpy(ids), tc)
         with atomic_path(self.path) as tmp:
-            stage.GetRootLayer().Export(tmp, "wsph particles", {"format": "usdc"})
+            try:
+                ok = stage.GetRootLayer().Export(tmp, "wsph particles", {"format": "usdc"})
+            except OSError:
+                raise
+            except Exception as e:  # pxr reports a failed write (disk full...) as a Tf error
+                raise OSError(f"USD export failed: {e}".strip()) from e
+            if not ok:
+                raise OSError("USD export failed")
 
     @classmethod
     def load_existing(cls, path: str | os.PathLike, width: float | None = None,
