@@ -256,16 +256,19 @@ def test_check_writable(tmp_path):
     with pytest.raises(InputError, match="cannot be created"):
         RunFolder.check_writable(str(f / "deeper" / "run"))
     (tmp_path / "old").mkdir()
-    (tmp_path / "old" / "config.json").write_text("{}")
+    (tmp_path / "old" / "config.json").write_text('{"format": "wsph run folder 1"}')
     with pytest.raises(InputError, match="already holds a run"):
         RunFolder.check_writable(str(tmp_path / "old"))
     RunFolder.check_writable(str(tmp_path / "old"), overwrite=True)
+    (tmp_path / "old" / "config.json").write_text("{}")  # not a wsph run's: never replaced
+    with pytest.raises(InputError, match="not a wsph run's"):
+        RunFolder.check_writable(str(tmp_path / "old"), overwrite=True)
 
 
 def test_create_overwrite_and_open(tmp_path):
     rf = RunFolder.create(str(tmp_path / "r"))
-    assert sorted(os.listdir(rf.path)) == ["checkpoints", "figures", "probes", "vtk"]
-    rf.write_config({"a": 1})
+    assert sorted(os.listdir(rf.path)) == [".lock", "checkpoints", "figures", "probes", "vtk"] and rf.locked
+    rf.write_config({"format": "wsph run folder 1", "a": 1})
     rf.append_log({"t": 0.0})
     (tmp_path / "r" / "vtk" / "particles_000000.vtp").write_text("x")
     (tmp_path / "r" / "vtk" / ".particles.pvd.tmp-abcdef012345.pvd").write_text("x")

@@ -1,7 +1,7 @@
 """The ``wsph`` command line.
 
     wsph run SCENE.py [--set name=value ...] [--device cpu|cuda] [--out DIR] [--t-end T] [--quiet] [--overwrite]
-    wsph resume DIR [--t-end T] [--device D] [--quiet]
+    wsph resume DIR [--t-end T] [--device D] [--quiet] [--scene PATH [--allow-scene-change]]
     wsph info
 
 Exit codes: 0 done, 2 bad input (nothing written), 3 the run left the model's
@@ -16,11 +16,13 @@ solver exists a signal ends the command at once, with one line.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import os
 import signal
 import sys
 import threading
+import warnings
 
 from .errors import InputError, OutputError, RunError, Stopped
 from .scene import parse_sets
@@ -160,6 +162,10 @@ def _parser():
     s.add_argument("--t-end", default=None, help="new simulated end time [s] (default: the run's)")
     s.add_argument("--device", default=None)
     s.add_argument("--quiet", action="store_true")
+    s.add_argument("--scene", default=None, metavar="PATH",
+                   help="build the scene from PATH instead of the run folder's copy (its sha256 must be the run's)")
+    s.add_argument("--allow-scene-change", action="store_true",
+                   help="with --scene: continue the run with a script whose sha256 differs from the run's")
     sub.add_parser("info", help="versions and devices")
     return p
 
@@ -191,11 +197,32 @@ def _summary(sim, record):
         print(f"outputs in {f.path}/: config.json log.jsonl vtk/particles.pvd particles.usd figures/ checkpoints/")
 
 
+@contextlib.contextmanager
+def _notes():
+    """A ``RunFolderWarning`` (what a resume did on its own: a damaged checkpoint skipped, a stale
+    lock taken over, a scene without its copy) is one ``wsph: warning:`` line on stderr."""
+    from .run_folder import RunFolderWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always", RunFolderWarning)
+        shown = warnings.showwarning
+
+        def show(message, category, filename, lineno, file=None, line=None):
+            if issubclass(category, RunFolderWarning):
+                print(f"wsph: warning: {message}", file=sys.stderr, flush=True)
+            else:
+                shown(message, category, filename, lineno, file, line)
+
+        warnings.showwarning = show
+        yield
+
+
 def main(argv=None) -> int:
     args = _parser().parse_args(argv)
     signals = StopSignals().install()
     try:
-        return _main(args, argv, signals)
+        with _notes():
+            return _main(args, argv, signals)
     except _Signalled as e:  # one that came while an error's message was being printed
         return signals.exit_code(e.signum)
     finally:
@@ -227,7 +254,8 @@ def _main(args, argv, signals) -> int:
             sim = Simulation(scene, device=args.device, out=out, overwrite=args.overwrite,
                              command=["wsph"] + list(argv if argv is not None else sys.argv[1:]))
         else:
-            sim = Simulation.resume(args.folder, device=args.device, t_end=t_end)
+            sim = Simulation.resume(args.folder, device=args.device, t_end=t_end, scene=args.scene,
+                                    allow_scene_change=args.allow_scene_change)
         signals.sim = sim  # from here a signal asks the run to stop at its next check
         display = ProgressDisplay(sim.scene.name, quiet=args.quiet)
         try:

@@ -201,14 +201,17 @@ class ProbeRecorder:
                 self._csv[group].append(t, [values[n] for n in names])
 
     def reopen(self, t_max: float) -> None:
-        """Resume: keep rows with t <= t_max in the CSV files and in memory."""
-        import glob
+        """Resume: keep rows with t <= t_max in the CSV files of the groups (a user's own CSV
+        files beside them are left alone) and in memory."""
         import os
 
         from .output import ProbeCSV, read_probe_csv
+        from .run_folder import PROBE_GROUPS
 
-        for path in sorted(glob.glob(self.folder.sub("probes", "*.csv"))):
-            group = os.path.splitext(os.path.basename(path))[0]
+        for group in PROBE_GROUPS:
+            path = self.folder.sub("probes", f"{group}.csv")
+            if not os.path.exists(path):
+                continue
             self._csv[group] = ProbeCSV.open(path, t_max=t_max)
             names, t, vals = read_probe_csv(path)
             self.history[group] = {"t": list(t), **{n: list(vals[:, k]) for k, n in enumerate(names)}}

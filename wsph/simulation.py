@@ -11,8 +11,10 @@ the scene's simulated and wall-clock intervals (only after a passing check, so
 every checkpoint is a good state). A run that leaves the model's validity raises
 RunError naming the time, the particles and the last good checkpoint. A scene
 whose initial state already fails the checks is an InputError (nothing written).
-``Simulation.resume`` continues from the newest checkpoint (or from the start if
-a kill came before the first one), dropping outputs after it and temporary files.
+``Simulation.resume`` continues from the newest intact checkpoint (or from the start
+if a kill came before the first one), dropping outputs after it and temporary files;
+it builds the scene from the run folder's copy of its script and checks every file it
+reads first (docs/design.md, "The run folder").
 ``Simulation.request_stop`` (the ``wsph`` command's SIGINT and SIGTERM) makes the loop
 checkpoint the state between two steps, save every output and raise ``Stopped``; an
 ``OSError`` while writing the run folder (disk full) is one ``OutputError`` naming the file
@@ -23,6 +25,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import errno
+import functools
 import json
 import math
 import os
@@ -36,7 +39,7 @@ import numpy as np
 from .bodies import penetration
 from .limits import check_device_memory, time_count
 from .errors import InputError, OutputError, RunError, Stopped
-from .run_folder import RunFolder
+from .run_folder import FORMAT as RUN_FOLDER_FORMAT, RunFolder
 from .scene import Scene, load_scene
 
 
@@ -85,15 +88,34 @@ def _resolve_device(device):
         raise InputError(f"device {name!r} is not available here (available: {avail})") from None
 
 
-def _scene_from_config(cfg: dict, t_end=None) -> Scene:
-    """The scene of a config.json: its script and parameters, with the run's output schedule
-    (which the API may have changed after the script built it) and end time."""
-    scene = load_scene(cfg["scene"], **cfg["params"])
+def _scene_from_config(cfg: dict, t_end=None, script=None) -> Scene:
+    """The scene of a config.json: its script (``script``: the run folder's copy,
+    ``RunFolder.scene_script``; default: the recorded path) and parameters, with the run's
+    output schedule (which the API may have changed after the script built it) and end time."""
+    scene = load_scene(script or cfg["scene"], **cfg["params"])
     for k, v in (cfg.get("output") or {}).items():
         if hasattr(scene.output, k):
             setattr(scene.output, k, tuple(v) if isinstance(v, list) else v)
     scene.t_end = cfg["t_end"] if t_end is None else float(t_end)
     return scene
+
+
+def _holding_the_lock(run):
+    """``run`` under the run folder's lock (docs/design.md, "The run folder"): taken if this
+    object does not hold it (any more), released on every way out: the end, RunError, Stopped,
+    OutputError, InputError, KeyboardInterrupt, a signal the CLI turns into an exception."""
+
+    @functools.wraps(run)
+    def locked_run(self, *args, **kwargs):
+        if self.folder is None:
+            return run(self, *args, **kwargs)
+        self.folder.lock()
+        try:
+            return run(self, *args, **kwargs)
+        finally:
+            self.folder.unlock()
+
+    return locked_run
 
 
 class Simulation:
@@ -141,17 +163,21 @@ class Simulation:
         if _resume is not None:
             self.folder = _resume  # Simulation.resume opens the writers at the checkpoint time
         elif out is not None:
-            self.folder = RunFolder.create(out, overwrite)
-            with self._writing():
-                self.folder.write_config(self.config())
-                self._open_writers(fresh=True)
+            self.folder = RunFolder.create(out, overwrite)  # locked until run() ends (or close())
+            try:
+                with self._writing():  # config.json and the scene's copy (docs/design.md, "The run folder")
+                    self.folder.write_config_and_scene(self.config(), scene.source)
+                    self._open_writers(fresh=True)
+            except BaseException:
+                self.folder.unlock()
+                raise
         self.recorder.folder = self.folder
 
     # -- configuration ---------------------------------------------------------------
     def config(self) -> dict:
         s = self.scene
         return {
-            "scene": s.source, "scene_name": s.name, "params": s.params, "t_end": self.t_end,
+            "format": RUN_FOLDER_FORMAT, "scene": s.source, "scene_name": s.name, "params": s.params, "t_end": self.t_end,
             "device": self.device, "numerics": self.numerics.to_dict(), "particles": self.solver.n,
             "dx": s.dx, "domain": list(s.domain), "output": dataclasses.asdict(s.output),
             "checkpoint_every_sim": s.checkpoint_every_sim, "checkpoint_every_wall": s.checkpoint_every_wall,
@@ -161,40 +187,71 @@ class Simulation:
 
     @classmethod
     def from_config(cls, path, device=None, out=None, overwrite=False) -> "Simulation":
-        """Re-create the run described by a config.json (a new run: same scene, params, device)."""
+        """Re-create the run described by a config.json (a new run: same scene, params, device),
+        from the scene copy beside it when there is one (checked against its recorded sha256)."""
         with open(path) as f:
             cfg = json.load(f)
-        scene = _scene_from_config(cfg)
+        beside = RunFolder(os.path.dirname(os.path.abspath(path)))
+        copy = cfg.get("scene_copy")
+        script = beside.scene_script(cfg)[0] if copy and os.path.isfile(beside.sub(copy)) else None
+        scene = _scene_from_config(cfg, script=script)
         return cls(scene, device=device or cfg["device"], out=out, overwrite=overwrite)
 
     @classmethod
-    def resume(cls, path, device=None, t_end=None) -> "Simulation":
-        """Continue the run in folder ``path`` from its newest checkpoint; outputs after it are dropped.
+    def resume(cls, path, device=None, t_end=None, scene=None, allow_scene_change=False) -> "Simulation":
+        """Continue the run in folder ``path`` from its newest intact checkpoint; outputs after it
+        are dropped (docs/design.md, "The run folder").
 
         ``t_end`` [s]: a new end time (default: the run's); the scene is built with it, as
         ``wsph run --t-end`` does, so that whatever it sizes by t_end (motion tables) covers it.
+        The scene is built from the folder's own copy of its script (DIR/scene.py), not from
+        the path it was first run from; ``scene``: another script (``wsph resume --scene``),
+        refused unless its sha256 is the recorded one or ``allow_scene_change``. The folder is
+        locked from here to the end of ``run``. Every file the resume reads is checked before
+        any step (``RunFolder.inspect_for_resume``): a damaged one is an InputError naming it;
+        a damaged newest checkpoint falls back to the newest intact one, with a
+        ``wsph.run_folder.RunFolderWarning``.
         """
         folder = RunFolder.open(path)
-        cfg = folder.read_config()
-        scene = _scene_from_config(cfg, t_end)
-        sim = cls(scene, device=device or cfg["device"], _resume=folder)
-        if folder.checkpoints():
-            state, meta = folder.load_checkpoint()
-            sim.solver.load_state(state)
-            t = float(state["time"][0])
-            sim._ckpt_next = meta.get("ckpt_next")
-            sim.last_checkpoint = folder.checkpoints()[-1]
-            sim._last_ckpt_steps = sim.solver.step_count
-        else:  # killed before its first checkpoint: start over from the scene's initial state
-            t = -1.0  # drop every output
-        folder.load_log(t)
-        sim._last_output_t = folder.log[-1]["t"] if folder.log else None
-        sim._open_writers(fresh=False, t_max=t)
-        sim.recorder.reopen(t)
+        folder.lock()
+        try:
+            cfg = folder.checked_config()
+            script, change = folder.scene_script(cfg, scene, allow_scene_change)
+            sc = _scene_from_config(cfg, t_end, script)
+            point = folder.inspect_for_resume(cfg["particles"], sc)  # read-only
+            sim = cls(sc, device=device or cfg["device"], _resume=folder)
+            if sim.solver.n != cfg["particles"]:
+                raise InputError(f"the scene {script} builds {sim.solver.n} particles, the run in {folder.path} "
+                                 f"has {cfg['particles']}")
+            with sim._writing():
+                folder.prepare_resume(point)  # damaged checkpoints set aside, temporaries gone, log cut
+                if change is not None:
+                    folder.record_scene_change(cfg, script, change, max(point.t, 0.0))
+                if point.checkpoint is not None:
+                    sim.solver.load_state(point.state)
+                    sim._ckpt_next = point.meta.get("ckpt_next")
+                    sim.last_checkpoint = point.checkpoint
+                    sim._last_ckpt_steps = sim.solver.step_count
+                # else: killed before its first checkpoint: start over from the scene's initial
+                # state (point.t = -1 drops every output)
+                sim._last_output_t = folder.log[-1]["t"] if folder.log else None
+                sim._open_writers(fresh=False, t_max=point.t, usd=point.usd)
+                sim.recorder.reopen(point.t)
+        except BaseException:
+            folder.unlock()
+            raise
         return sim
 
+    def close(self) -> None:
+        """Release the run folder's lock. ``run`` releases it at its end (and takes it again at
+        the next call); a Simulation made but not run holds it until this or the interpreter's
+        exit."""
+        if self.folder is not None:
+            self.folder.unlock()
+
     # -- outputs -------------------------------------------------------------------------
-    def _open_writers(self, fresh: bool, t_max=None):
+    def _open_writers(self, fresh: bool, t_max=None, usd=None):
+        """``usd``: a USDPoints a resume has read (or rebuilt from the VTK frames) already."""
         if self.folder is None:
             return
         from .output import USDPoints, VTKSeries
@@ -203,11 +260,13 @@ class Simulation:
         if o.vtk:
             self._vtk = VTKSeries(self.folder.sub("vtk")) if fresh else VTKSeries.open(self.folder.sub("vtk"), t_max=t_max)
         if o.usd:
-            usd = self.folder.sub("particles.usd")
-            if not fresh and os.path.exists(usd):
-                self._usd = USDPoints.load_existing(usd, width=self.scene.dx, t_max=t_max)
+            usd_path = self.folder.sub("particles.usd")
+            if usd is not None:
+                self._usd = usd
+            elif not fresh and os.path.exists(usd_path):
+                self._usd = USDPoints.load_existing(usd_path, width=self.scene.dx, t_max=t_max)
             else:
-                self._usd = USDPoints(usd, width=self.scene.dx)
+                self._usd = USDPoints(usd_path, width=self.scene.dx)
 
     def _figure_times(self, t_end) -> set:
         if self.scene.output.figure_at:
@@ -256,6 +315,23 @@ class Simulation:
                                  title=f"{self.scene.name}  t = {t:.3f} s", quiver=self.scene.output.quiver,
                                  bounds=self.scene.figure_bounds)
         return record
+
+    def _outputs_due_at(self, t0, t_end, wall_start, report):
+        """The probe sample and the outputs due at ``t0`` itself that the checkpoint this run
+        continues from came before: a stop or a wall-clock checkpoint at the end of a chunk of
+        steps that ended on an output or probe time. Returns the log record written, or None."""
+        tol = 1e-9 * max(1.0, t0)
+        if self.measure is not None:
+            every = self.scene.probe_every or self.scene.output.every
+            done = [h["t"][-1] for h in self.recorder.history.values() if h["t"]]
+            if abs(t0 - round(t0 / every) * every) <= tol and (not done or max(done) < t0 - tol):
+                self._sample_probes()
+        outs = [0.0] + self.scene.output.times(t_end)
+        if any(abs(t0 - x) <= tol for x in outs) and (self._last_output_t is None or self._last_output_t < t0 - tol):
+            record = self._write_outputs(wall_start)
+            report(record["t"], record["steps"], record)
+            return record
+        return None
 
     def _sample_probes(self):
         if self.measure is not None:
@@ -371,6 +447,7 @@ class Simulation:
                            t=t, ids=[b[0] for b in bad], positions=[b[2] for b in bad], checkpoint=kept)
 
     # -- the loop ----------------------------------------------------------------------------
+    @_holding_the_lock
     def run(self, t_end=None, progress=None):
         """Run to t_end (default: the scene's) writing outputs; returns the last log record.
 
@@ -416,6 +493,8 @@ class Simulation:
             self._sample_probes()
             record = self._write_outputs(wall_start)
             report(record["t"], record["steps"], record)
+        else:
+            record = self._outputs_due_at(t0, t_end, wall_start, report)
         if self.folder is not None and not self.folder.checkpoints():
             self._checkpoint(t_end)  # the initial state: a failure or a kill always has one to go back to
             last_wall_ckpt[0] = wallclock.time()

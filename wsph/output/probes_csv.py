@@ -35,8 +35,11 @@ def _check_names(names: Sequence[str]) -> list[str]:
 
 def _read_lines(path: str) -> tuple[list[str], list[str]]:
     """Return (names, complete data lines including their newline)."""
-    with open(path, "r", encoding="utf-8", newline="") as f:
-        lines = f.readlines()
+    try:
+        with open(path, "r", encoding="utf-8", newline="") as f:
+            lines = f.readlines()
+    except UnicodeDecodeError as e:
+        raise ValueError(f"{path}: not UTF-8 text (byte {e.start})") from None
     if not lines or not lines[0].endswith("\n"):
         raise ValueError(f"{path}: no complete CSV header")
     head = lines[0].rstrip("\r\n").split(",")
@@ -54,7 +57,10 @@ def _parse(path: str, names: list[str], rows: list[str]) -> np.ndarray:
         fields = r.rstrip("\r\n").split(",")
         if len(fields) != len(names) + 1:
             raise ValueError(f"{path}: row {i + 2} has {len(fields)} fields, expected {len(names) + 1}")
-        data[i] = [float(v) for v in fields]
+        try:
+            data[i] = [float(v) for v in fields]
+        except ValueError as e:
+            raise ValueError(f"{path}: row {i + 2}: {e}") from None
     return data
 
 

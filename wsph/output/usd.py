@@ -149,7 +149,14 @@ class USDPoints:
         from pxr import Sdf, Usd, UsdGeom
 
         # anonymous layer: not cached under the path, so a later save + reopen is fresh
-        stage = Usd.Stage.Open(Sdf.Layer.OpenAsAnonymous(path))
+        try:
+            layer = Sdf.Layer.OpenAsAnonymous(path)
+            stage = Usd.Stage.Open(layer) if layer else None
+        except Exception as e:  # pxr's Tf errors on a damaged file
+            why = (str(e).strip().splitlines() or [type(e).__name__])[-1].strip()
+            raise ValueError(f"{path}: not a USD file pxr can open ({why})") from None
+        if stage is None:
+            raise ValueError(f"{path}: not a USD file pxr can open")
         geom = UsdGeom.Points(stage.GetPrimAtPath(prim_path))
         if not geom:
             raise ValueError(f"{path} has no UsdGeom.Points prim at {prim_path}")
@@ -164,9 +171,16 @@ class USDPoints:
         for t in geom.GetPointsAttr().GetTimeSamples():
             if t_max is not None and t > t_max + tol:
                 break
-            pts = np.array(geom.GetPointsAttr().Get(t), np.float32).reshape(-1, 3)
-            p = np.array(pres.Get(t), np.float32)
-            vel = np.array(velo.Get(t), np.float32).reshape(-1, 3)
-            ids = np.array(ids_attr.Get(t), np.int64) if has_ids else None
+            try:
+                pts = np.array(geom.GetPointsAttr().Get(t), np.float32).reshape(-1, 3)
+                p = np.array(pres.Get(t), np.float32)
+                vel = np.array(velo.Get(t), np.float32).reshape(-1, 3)
+                ids = np.array(ids_attr.Get(t), np.int64) if has_ids else None
+            except Exception as e:
+                raise ValueError(f"{path}: the sample at t = {t} cannot be read ({e})") from None
+            if not (len(pts) == len(p) == len(vel) == (len(pts) if ids is None else len(ids))):
+                raise ValueError(f"{path}: the sample at t = {t} has points, pressure, velocity and ids of "
+                                 f"different lengths ({len(pts)}, {len(p)}, {len(vel)}, "
+                                 f"{'-' if ids is None else len(ids)})")
             out.samples.append((float(t), pts, p, vel, ids))
         return out

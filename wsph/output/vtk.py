@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import base64
 import contextlib
+import math
 import os
 import xml.etree.ElementTree as ET
 from typing import Mapping
@@ -30,7 +31,7 @@ import numpy as np
 
 from .atomic import atomic_path, atomic_write_text
 
-__all__ = ["VTKSeries", "check_snapshot", "SNAPSHOT_KEYS"]
+__all__ = ["VTKSeries", "check_snapshot", "SNAPSHOT_KEYS", "read_pvd", "read_vtp"]
 
 SNAPSHOT_KEYS = ("x", "z", "u", "w", "rho", "p")
 
@@ -184,8 +185,7 @@ class VTKSeries:
         series = cls(folder, prefix=prefix, backend=backend)
         if not os.path.exists(series.pvd_path):
             return series
-        root = ET.parse(series.pvd_path).getroot()
-        entries = [(float(d.get("timestep")), d.get("file")) for d in root.iter("DataSet")]
+        entries = read_pvd(series.pvd_path, prefix=prefix)
         keep = entries
         if t_max is not None:
             tol = 1e-12 * max(1.0, abs(t_max))
@@ -197,3 +197,101 @@ class VTKSeries:
         series.entries = keep
         series._write_pvd()
         return series
+
+
+def read_pvd(path: str | os.PathLike, prefix: str = "particles") -> list[tuple[float, str]]:
+    """The (t [s], file name) entries of a ``.pvd`` collection written by :class:`VTKSeries`;
+    ValueError naming the file when it is not one: not XML, not a VTK collection, an entry
+    without a finite time, a file name that is not ``<prefix>_NNNNNN.vtp`` in the same folder
+    (a resume deletes the files of entries it drops), or times that go back."""
+    import re
+
+    path = os.fspath(path)
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as e:
+        raise ValueError(f"{path}: not XML ({e})") from None
+    if root.tag != "VTKFile" or root.get("type") != "Collection" or root.find("Collection") is None:
+        raise ValueError(f"{path}: not a VTK collection (root <{root.tag} type={root.get('type')!r}>)")
+    name_rx = re.compile(rf"{re.escape(prefix)}_\d+\.vtp")
+    entries = []
+    for k, d in enumerate(root.iter("DataSet")):
+        try:
+            t = float(d.get("timestep"))
+        except (TypeError, ValueError):
+            raise ValueError(f"{path}: entry {k} has no valid timestep ({d.get('timestep')!r})") from None
+        name = d.get("file") or ""
+        if not math.isfinite(t) or not name_rx.fullmatch(name):
+            raise ValueError(f"{path}: entry {k} (timestep {d.get('timestep')!r}, file {name!r}) is not one "
+                             f"of this series")
+        if entries and t < entries[-1][0]:
+            raise ValueError(f"{path}: entry {k}'s time {t} s is before the one above ({entries[-1][0]} s)")
+        entries.append((t, name))
+    return entries
+
+
+_NUMPY_TYPES = {v: k for k, v in _VTK_TYPES.items() if k != "b1"}
+
+
+def _decode_inline(arr: ET.Element, header: str) -> np.ndarray:
+    hdt = np.dtype("<u8") if header == "UInt64" else np.dtype("<u4")
+    raw = base64.b64decode((arr.text or "").strip(), validate=False)
+    if len(raw) < hdt.itemsize:
+        raise ValueError(f"DataArray {arr.get('Name')!r} is truncated")
+    nbytes = int(np.frombuffer(raw[:hdt.itemsize], hdt)[0])
+    body = raw[hdt.itemsize:hdt.itemsize + nbytes]
+    if len(body) != nbytes:
+        raise ValueError(f"DataArray {arr.get('Name')!r} is truncated ({len(body)} of {nbytes} bytes)")
+    dt = np.dtype("<" + _NUMPY_TYPES[arr.get("type")])
+    a = np.frombuffer(body, dt)
+    ncomp = int(arr.get("NumberOfComponents") or 1)
+    return a.reshape(-1, ncomp) if ncomp > 1 else a
+
+
+def read_vtp(path: str | os.PathLike) -> dict[str, np.ndarray]:
+    """A particle snapshot (x, z, u, w, rho, p and id when present) read back from a ``.vtp``
+    of :class:`VTKSeries`: the built-in writer's inline binary XML directly, pyvista's files
+    (appended, compressed) through pyvista. ValueError naming the file when it cannot be read."""
+    path = os.fspath(path)
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as e:
+        raise ValueError(f"{path}: not XML ({e})") from None
+    if root.tag != "VTKFile" or root.get("type") != "PolyData":
+        raise ValueError(f"{path}: not VTK PolyData")
+    if root.find("AppendedData") is not None or root.get("compressor"):
+        try:
+            import pyvista as pv
+        except ImportError:
+            raise ValueError(f"{path}: written by pyvista (appended data); reading it needs pyvista") from None
+        try:
+            mesh = pv.read(path)
+            pts = np.asarray(mesh.points, np.float32)
+            data = {k: np.asarray(mesh.point_data[k]) for k in mesh.point_data.keys()}
+        except Exception as e:
+            raise ValueError(f"{path}: pyvista cannot read it ({e})") from None
+    else:
+        piece = root.find("PolyData/Piece")
+        if piece is None:
+            raise ValueError(f"{path}: no PolyData piece")
+        header = root.get("header_type", "UInt32")
+        try:
+            p_arr = piece.find("Points/DataArray")
+            if p_arr is None:
+                raise ValueError("no Points")
+            pts = _decode_inline(p_arr, header).reshape(-1, 3)
+            data = {a.get("Name"): _decode_inline(a, header) for a in piece.findall("PointData/DataArray")}
+        except (ValueError, KeyError, TypeError) as e:
+            raise ValueError(f"{path}: {e}") from None
+    missing = [k for k in ("p", "rho", "velocity") if k not in data]
+    if missing:
+        raise ValueError(f"{path}: lacks the point data {missing}")
+    vel = np.asarray(data["velocity"]).reshape(-1, 3)
+    snap = {"x": pts[:, 0].copy(), "z": pts[:, 2].copy(), "u": vel[:, 0].copy(), "w": vel[:, 2].copy(),
+            "rho": np.asarray(data["rho"]).copy(), "p": np.asarray(data["p"]).copy()}
+    if "id" in data:
+        snap["id"] = np.asarray(data["id"]).astype(np.int64)
+    n = len(snap["x"])
+    if any(len(v) != n for v in snap.values()):
+        raise ValueError(f"{path}: its arrays differ in length")
+    return snap
