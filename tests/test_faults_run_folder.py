@@ -31,24 +31,19 @@ from wsph.run_folder import RunFolder
 
 ROOT = Path(__file__).absolute().parent.parent
 
-# the drop of tests/scenes/drop.py, smaller, with a pressure probe, checkpoints every output and a
-# small body in a corner, out of the drop's way (a probe in a scene without solids crashes the
-# CPU probe kernel in this tree)
+# the drop of tests/scenes/drop.py, smaller, with a pressure probe and checkpoints every output
 SCENE = '''import wsph
 
 
-def build(n=6, t_end=0.1, output_every=0.05, box=3.0, probe=True):
-    dx = 1.0 / n
-    scene = wsph.Scene(name="faults_drop", dx=dx, t_end=t_end, gravity=0.0, expected_speed=1.0)
+def build(n=6, t_end=0.1, output_every=0.05, box=3.0):
+    scene = wsph.Scene(name="faults_drop", dx=1.0 / n, t_end=t_end, gravity=0.0, expected_speed=1.0)
     scene.set_numerics(c0=10.0, diffusion="delta")
     scene.fluid_disc((0.0, 0.0), 1.0, velocity=lambda x, z: (-x, z),
                      pressure=lambda x, z: 500.0 * (1.0 - x**2 - z**2))
     scene.set_domain(-box, box, -box, box)
     scene.set_output(every=output_every, figures=1, field="p")
     scene.set_checkpoints(every_sim=output_every)
-    if probe:
-        scene.rectangle("pin", -box + 2 * dx, -box + 6 * dx, -box + 2 * dx, -box + 6 * dx)
-        scene.probe("centre", 0.0, 0.0).set_probes(every=0.025)
+    scene.probe("centre", 0.0, 0.0).set_probes(every=0.025)
     return scene
 '''
 
@@ -239,7 +234,7 @@ def test_every_way_out_releases_the_lock(base, run_copy, tmp_path, capsys):
         sim.run(progress=interrupt)
     assert not lock.exists()
     out = tmp_path / "fails"
-    sim = Simulation(wsph.load_scene(str(script), box=1.1, probe=False, t_end=1.0), device="cpu", out=str(out))
+    sim = Simulation(wsph.load_scene(str(script), box=1.1, t_end=1.0), device="cpu", out=str(out))
     with pytest.raises(RunError):
         sim.run()  # the stretching drop leaves the box
     assert not (out / ".lock").exists()
