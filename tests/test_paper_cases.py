@@ -75,10 +75,12 @@ def test_perforated_breakwater_ci_size():
 
 def test_horizontal_deck_ci_size():
     """dx = 0.02 m with the deck 4 dx thick, its bottom 2 cm above the still water, a gentler stroke
-    (S0/2 = 5 cm, one-period ramp): the first waves reach and load the deck. (At this dx the paper's
-    0.25 m stroke drives water through the 4-dx deck: the full case needs dx = H_d/4 on a GPU.)"""
-    sc = wsph.load_scene(os.path.join(SCENES, "horizontal_deck.py"), dx=0.02, deck_thickness=0.08, L=3.0,
-                         deck_x=1.0, deck_top_above_swl=0.1, stroke_half=0.05, ramp_periods=1.0, t_end=2.6,
+    (S0/2 = 5 cm, one-period ramp) in 0.3 m of water in a 2 m flume (a third of the paper flume's
+    particles at this dx, and c0 = 17 m/s instead of 25: the make-test budget): the first waves
+    reach and load the deck. (At this dx the paper's 0.25 m stroke drives water through the 4-dx
+    deck: the full case needs dx = H_d/4 on a GPU.)"""
+    sc = wsph.load_scene(os.path.join(SCENES, "horizontal_deck.py"), dx=0.02, depth=0.3, deck_thickness=0.08,
+                         L=2.0, deck_x=1.0, deck_top_above_swl=0.1, stroke_half=0.05, ramp_periods=1.0, t_end=2.6,
                          output_every=0.4, probe_every=0.01, density_band=0.05)  # strict: no slam here
     sim = Simulation(sc, device="cpu")
     assert sim.solver.solids.blocks[-1].mode == "multi"

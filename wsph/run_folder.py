@@ -181,11 +181,16 @@ def _release_all() -> None:
     process still holds goes; a process killed outright leaves a stale lock, taken over later."""
     for path in list(_HELD):
         _HELD.pop(path, None)
-        if _mine(_read_lock(path)):
-            try:
-                os.remove(path)
-            except OSError:
-                pass
+        _remove_if_mine(path)
+
+
+def _remove_if_mine(path: str) -> None:
+    """Remove the lock file at ``path`` if this process holds it."""
+    if _mine(_read_lock(path)):
+        try:
+            os.remove(path)
+        except OSError:
+            pass
 
 
 @dataclass
@@ -437,11 +442,7 @@ class RunFolder:
             _HELD[lp] = n
             return
         _HELD.pop(lp, None)
-        if _mine(_read_lock(lp)):
-            try:
-                os.remove(lp)
-            except OSError:
-                pass
+        _remove_if_mine(lp)
 
     # -- the scene's copy --------------------------------------------------------------------
     def write_config_and_scene(self, cfg: dict, source: str | None) -> dict:

@@ -211,12 +211,7 @@ class Scene:
         """The fluid region: inside of the polygon ``vertices`` (either orientation); ``open_faces``
         (indices k of the edges vertices[k] -> vertices[k+1] in the order given) carry no wall."""
         poly = _polygon("container", vertices)
-        try:
-            open_faces = tuple(sorted({poly.face_index(k) for k in open_faces}))
-        except TypeError:
-            raise InputError(f"container: open_faces must be face indices, got {open_faces!r}") from None
-        except InputError as e:
-            raise InputError(f"container: open_faces: {e}") from None
+        open_faces = _face_indices(poly, open_faces, "container: open_faces")
         for k, (a, b) in enumerate(zip(poly.a, poly.b)):
             if k in open_faces:
                 continue
@@ -252,12 +247,7 @@ class Scene:
             raise InputError(f"two bodies are named {name!r}")
         poly = _polygon(f"body '{name}'", vertices)
         if wet_faces is not None:
-            try:
-                wet_faces = tuple(sorted({poly.face_index(k) for k in wet_faces}))
-            except TypeError:
-                raise InputError(f"body '{name}': wet_faces must be face indices, got {wet_faces!r}") from None
-            except InputError as e:
-                raise InputError(f"body '{name}': wet_faces: {e}") from None
+            wet_faces = _face_indices(poly, wet_faces, f"body '{name}': wet_faces")
         self.bodies.append(BodySpec(str(name), poly, ghosts, slip, motion, wet_faces))
         return self
 
@@ -498,6 +488,17 @@ class Scene:
         for b in self.bodies:
             keep &= np.max(b.polygon.signed(x), axis=1) > 0
         return x[keep]
+
+
+def _face_indices(poly, faces, what: str) -> tuple:
+    """Face indices given in the order of the user's vertices, as the (counter-clockwise) polygon
+    stores them (``Polygon.face_index``), sorted."""
+    try:
+        return tuple(sorted({poly.face_index(k) for k in faces}))
+    except TypeError:
+        raise InputError(f"{what} must be face indices, got {faces!r}") from None
+    except InputError as e:
+        raise InputError(f"{what}: {e}") from None
 
 
 def _polygon(what: str, vertices) -> Polygon:
