@@ -112,3 +112,19 @@ def test_report_counts_particles_inside_solids():
     assert list(found) == ["block"]
     count, deepest = found["block"]
     assert count == 2 and deepest == pytest.approx(2.0, abs=1e-9)
+
+
+def test_report_gives_the_weakly_compressible_regime():
+    """The paper-case report takes the largest max |u| / c0 and the largest shares beyond 1 % and 5 %
+    of the hydrostatic density over the log's outputs, each with its time; older logs without them
+    give no row."""
+    from tools.validation import paper_cases
+
+    recs = [{"t": 0.0, "mach_max": 0.0, "density_share_over_1pc": 0.0, "density_share_over_5pc": 0.0},
+            {"t": 1.0, "mach_max": 0.25, "density_share_over_1pc": 0.02, "density_share_over_5pc": 1e-5},
+            {"t": 2.0, "mach_max": 0.1, "density_share_over_1pc": 0.03, "density_share_over_5pc": 0.0}]
+    rows = dict(paper_cases._compressibility_rows(recs))
+    assert rows["max |u| / c0 at the outputs (log.jsonl): largest"] == "0.250 at t = 1.000 s"
+    assert rows["share of particles beyond 1 % of the hydrostatic density (log.jsonl): largest"] == "0.03 at t = 2.000 s"
+    assert rows["share of particles beyond 5 % of the hydrostatic density (log.jsonl): largest"] == "1e-05 at t = 1.000 s"
+    assert paper_cases._compressibility_rows([{"t": 0.0}]) == []

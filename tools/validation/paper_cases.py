@@ -454,6 +454,25 @@ def _inside_rows(data, summary) -> list:
             rows.append(("particles inside solids at the outputs (log.jsonl): largest count",
                          f"{worst['particles_inside_solids']} at t = {worst['t']:.3f} s "
                          f"({sum(r['particles_inside_solids'] > 0 for r in counted)} of {len(counted)} outputs)"))
+        rows += _compressibility_rows(recs)
+    return rows
+
+
+def _compressibility_rows(recs) -> list:
+    """Report rows of the weakly-compressible regime (docs/design.md, "Model"): the largest max |u| / c0
+    and the largest shares of particles beyond 1 % and 5 % of the still water's hydrostatic density
+    over the outputs of log.jsonl (runs made since it records them)."""
+    rows = []
+    mach = [r for r in recs if "mach_max" in r]
+    if mach:
+        worst = max(mach, key=lambda r: r["mach_max"])
+        rows.append(("max |u| / c0 at the outputs (log.jsonl): largest", f"{worst['mach_max']:.3f} at t = {worst['t']:.3f} s"))
+    for key, label in (("density_share_over_1pc", "1 %"), ("density_share_over_5pc", "5 %")):
+        have = [r for r in recs if key in r]
+        if have:
+            worst = max(have, key=lambda r: r[key])
+            rows.append((f"share of particles beyond {label} of the hydrostatic density (log.jsonl): largest",
+                         f"{worst[key]:.3g} at t = {worst['t']:.3f} s"))
     return rows
 
 
