@@ -10,6 +10,10 @@ import warp as wp
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})
 
+#: how far behind a container wall, in contact ranges, the wall still pushes a particle back: a
+#: container need not be convex, and a point further behind a wall's line is in another part of it
+WALL_REACH = wp.constant(8.0)
+
 #: sector index of a slot or a point that any fluid may serve (single-node ghosts, free probes)
 ANY_SECTOR = wp.constant(-1)
 
@@ -25,6 +29,8 @@ class Solids:
     face_n    (F,) vec2   outward unit normal of each face
     face_first(B,) int32  first face of each body;  face_count (B,) int32
     moving    (M,) int32  the bodies with a prescribed motion
+    wall_a, wall_b (W,) vec2  ends of the container's walls (its faces less the open ones) [m]
+    wall_n    (W,) vec2   inward unit normal of each container wall
     """
 
     offset: wp.array(dtype=wp.vec2)
@@ -35,6 +41,9 @@ class Solids:
     face_first: wp.array(dtype=wp.int32)
     face_count: wp.array(dtype=wp.int32)
     moving: wp.array(dtype=wp.int32)
+    wall_a: wp.array(dtype=wp.vec2)
+    wall_b: wp.array(dtype=wp.vec2)
+    wall_n: wp.array(dtype=wp.vec2)
 
 
 @wp.func
@@ -70,3 +79,51 @@ def in_sector(x: wp.vec2, sector_body: int, sector: int, solids: Solids) -> bool
     if sector_body < 0 or sector < 0:
         return True
     return sector_of(x, sector_body, solids) == sector
+
+
+@wp.func
+def contact_acceleration(d: float, c0: float, d_c: float) -> float:
+    """|a| of the wall contact at a distance d from a face [m/s^2]: c0^2 / (4 d_c) (1 - d / d_c)^2
+    for d < d_c (d < 0: behind the face), 0 beyond (docs/design.md, "Ghosts")."""
+    if d >= d_c:
+        return 0.0
+    q = 1.0 - d / d_c
+    return c0 * c0 / (4.0 * d_c) * q * q
+
+
+@wp.func
+def wall_contact(x: wp.vec2, solids: Solids, c0: float, d_c: float) -> wp.vec2:
+    """Acceleration of a fluid particle at x by the faces it is closer to than d_c [m/s^2]
+    (docs/design.md, "Ghosts": the contact).
+
+    Each body b: along the outward normal n_k of its face k that gives d = max_k (x - a_k) . n_k
+    (the particle's sector; d < 0 inside the body), ``contact_acceleration(d)``. Each container
+    wall a -> b: along its inward normal, at the distance d = (x - a) . n of a particle whose
+    foot falls on the wall (0 <= t <= 1) and that is less than WALL_REACH d_c (2 dx) behind it. The work over
+    d_c, c0^2 / 12 per unit mass, stops a particle that meets a face at a normal speed below
+    0.41 c0; a particle at rest on the lattice, dx/2 from a face, never feels it (d_c = dx/4).
+    """
+    a = wp.vec2(0.0)
+    for b in range(1, solids.face_first.shape[0]):
+        count = solids.face_count[b]
+        if count > 0:
+            first = solids.face_first[b]
+            xl = x - solids.offset[b]
+            d = float(-1.0e30)
+            n = wp.vec2(0.0)
+            for k in range(count):
+                dk = wp.dot(xl - solids.face_a[first + k], solids.face_n[first + k])
+                if dk > d:
+                    d = dk
+                    n = solids.face_n[first + k]
+            a = a + n * contact_acceleration(d, c0, d_c)
+    for w in range(solids.wall_a.shape[0]):
+        wa = solids.wall_a[w]
+        t_ab = solids.wall_b[w] - wa
+        t = wp.dot(x - wa, t_ab) / wp.dot(t_ab, t_ab)
+        if t >= 0.0 and t <= 1.0:
+            n = solids.wall_n[w]
+            d = wp.dot(x - wa, n)
+            if d > -WALL_REACH * d_c:
+                a = a + n * contact_acceleration(d, c0, d_c)
+    return a

@@ -42,7 +42,7 @@ from .equations import (
     xsph_term,
 )
 from ..numerics import DIFFUSION_FORMS  # the host's vocabulary (warp-free), checked once there
-from .bodies import Solids
+from .bodies import Solids, wall_contact
 from .ghosts import MODE_HIDDEN, NODE_SLOTS, Ghosts, ghost_slot_for
 from .neighbours import CellGrid, GhostCells, ghost_row_span, row_span
 from .numerics import FluidParams
@@ -425,6 +425,8 @@ def rates_pass(diffusion: str, frozen: bool, with_ghosts: bool = False):
                                 acc = add_pair(acc, xi[1], ui, rho_i, p_i, g_i,
                                                ghost_neighbour(s, r_ji, r2, xg[1], ghosts), prm)
                     seen += span[1] - span[0]
+            if lane == 0 and prm.contact_range > 0.0:
+                acc.force = acc.force + rho_i * wall_contact(xi, solids, prm.c0, prm.contact_range)
         if lanes == 1:
             finish(i, acc, ui, rho_i, prm, diffusion_rate, drho_dt, du_dt, dx_dt)
         else:

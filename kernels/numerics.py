@@ -24,6 +24,7 @@ class FluidParams:
     drho_m       beta = 0 above this dynamic density jump            [kg/m^3]
     eta2         regularisation of |r_ij|^2 in denominators, 0.01 h^2 [m^2]
     renorm_min_det  L-matrix guard: det(M) below this -> L = I       [-]
+    contact_range   d_c of the wall contact (``bodies.wall_contact``), 0: off [m]
     """
 
     h: float
@@ -46,6 +47,7 @@ class FluidParams:
     drho_m: float
     eta2: float
     renorm_min_det: float
+    contact_range: float
 
 
 @wp.struct

@@ -6,8 +6,9 @@ inside a static body goes onto the body's nearest face and loses its velocity in
    its tangential velocity is what the step gave it, and exactly one move is counted. Without
    keep_out the same particle is still inside.
 2. The slam micro-case (tests/cases/slam_plate.py; water rising at 4 m/s under a plate 4 dx thick,
-   c0 = 25.3 m/s): without keep_out up to 8 particles go into the plate by 0.05 s (CPU); with it
-   none is inside at any of the 1 ms checks, moves are counted, and mass and particle count hold.
+   c0 = 25.3 m/s) with the paper's wall (``wall_contact=False``): without keep_out up to 8
+   particles go into the plate by 0.05 s (CPU); with it none is inside at any of the 1 ms checks,
+   moves are counted, and mass and particle count hold.
 """
 import numpy as np
 import pytest
@@ -24,7 +25,7 @@ def plate_scene(keep_out):
     sc = wsph.Scene(name="keep_out", dx=dx, t_end=1.0, still_water=0.1)
     sc.tank(0.0, 1.0, 0.0, 1.0)
     sc.rectangle("plate", 0.4, 0.6, 0.5, 0.54)
-    sc.set_numerics(c0=20.0, keep_out=keep_out)
+    sc.set_numerics(c0=20.0, keep_out=keep_out, wall_contact=False)
     sc.fluid_block(0.0, 1.0, 0.0, 0.1)
     return sc, dx
 
@@ -64,7 +65,7 @@ def test_slam_under_a_plate_keeps_the_water_out():
     most = {}
     for keep_out in (False, True):
         moves, n0, m0 = 0, None, None
-        for r in slam_plate.simulate(t_end=0.05, keep_out=keep_out):
+        for r in slam_plate.simulate(t_end=0.05, keep_out=keep_out, wall_contact=False):
             d, sim = r["fluid"], r["sim"]
             n0 = len(d["x"]) if n0 is None else n0
             m0 = float(np.sum(d["mass"], dtype=np.float64)) if m0 is None else m0

@@ -263,12 +263,13 @@ def test_jet_over_the_corner_of_a_thick_body_stays_out():
     multi-node ghosts: no particle gets more than 1 dx behind a face (measured 0.75 dx: the
     water curling round the upstream corner rubs the dry face). Forced classical, the ghosts by
     the corner mirror across the dry face and the water on the top face, missing their support,
-    goes over 2 dx deep (measured 3.55 dx)."""
+    goes over 2 dx deep (measured 3.55 dx). Both with the paper's wall (``wall_contact=False``;
+    with the contact no particle gets in at all: tests/test_wall_contact.py)."""
     from tests.cases import corner_jet as cj
 
     deepest = {}
     for ghosts in ("auto", "classical"):
-        sc, _ = cj.build(u=1.5, w=0.0, ghosts=ghosts, thickness=10, t_end=0.07)
+        sc, _ = cj.build(u=1.5, w=0.0, ghosts=ghosts, thickness=10, t_end=0.07, wall_contact=False)
         sim = Simulation(sc, device="cpu")
         mode = Layout(sc.container, sc.bodies, sc.dx, 4 * sc.dx).body_mode(sc.bodies[0])
         assert mode == ("multi" if ghosts == "auto" else "classical")

@@ -55,6 +55,8 @@ class Numerics:
     kernel_radius_over_h  R / h, the kernel's cut radius (the paper's: 3)
     kernel_tail_order     how many derivatives of W vanish at R besides W itself (0: the
                     paper's shifted Gaussian; up to 3; docs/known-issues.md)
+    wall_contact    a contact acceleration from a body's face on particles closer than dx/4 to it
+                    (``kernels.bodies.wall_contact``); not in the paper (docs/design.md, "Ghosts")
     keep_out        after each step, put a fluid particle found inside a static body back on the
                     body's nearest face, its velocity into the body removed (counted in
                     log.jsonl). Not in the paper; off by default (docs/design.md, "Decisions")
@@ -77,6 +79,7 @@ class Numerics:
     cfl_force: float = 0.25
     skin_over_dx: float = 0.25
     dt_max: float = math.inf
+    wall_contact: bool = True
     keep_out: bool = False
     kernel_radius_over_h: float = 3.0
     kernel_tail_order: int = 0
@@ -101,6 +104,8 @@ class Numerics:
             raise InputError(f"numerics: kernel_radius_over_h must be within [2.5, 4], got {self.kernel_radius_over_h!r}")
         if self.kernel_tail_order not in (0, 1, 2, 3) or isinstance(self.kernel_tail_order, bool):
             raise InputError(f"numerics: kernel_tail_order must be 0, 1, 2 or 3, got {self.kernel_tail_order!r}")
+        if not isinstance(self.wall_contact, bool):
+            raise InputError(f"numerics: wall_contact must be True or False, got {self.wall_contact!r}")
         if not isinstance(self.keep_out, bool):
             raise InputError(f"numerics: keep_out must be True or False, got {self.keep_out!r}")
         if self.diffusion not in DIFFUSION_FORMS:
@@ -193,6 +198,7 @@ class Numerics:
         prm.drho_m = self.drho_m * self.rho0
         prm.eta2 = 0.01 * h**2
         prm.renorm_min_det = self.renorm_min_det
+        prm.contact_range = 0.25 * self.dx if self.wall_contact else 0.0
         return prm
 
     def step_control(self):

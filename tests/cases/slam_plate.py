@@ -13,9 +13,10 @@ from wsph.bodies import penetration
 DX = 0.002875
 
 
-def simulate(U=4.0, c0=25.3, t_end=0.08, ghosts="auto", width=0.06, keep_out=False, device="cpu"):
+def simulate(U=4.0, c0=25.3, t_end=0.08, ghosts="auto", width=0.06, keep_out=False, device="cpu", **numerics):
     """Run the slam, yielding every 1 ms a dict: t [s], sim, fluid (id order), inside (mask),
-    depth (inside the plate [dx], 0 outside), plate (x0, x1, z0, z1) [m]."""
+    depth (inside the plate [dx], 0 outside), plate (x0, x1, z0, z1) [m]; ``numerics``: further
+    ``Scene.set_numerics`` options."""
     dx = DX
     sc = wsph.Scene(name="slam", dx=dx, t_end=t_end, still_water=0.1, density_band=0.9)
     sc.tank(0.0, 0.4, 0.0, 0.4)
@@ -23,7 +24,7 @@ def simulate(U=4.0, c0=25.3, t_end=0.08, ghosts="auto", width=0.06, keep_out=Fal
     z1 = z0 + 4 * dx
     x0, x1 = sc.snap(0.1), sc.snap(0.3)
     sc.rectangle("plate", x0, x1, z0, z1, ghosts=ghosts)
-    sc.set_numerics(c0=c0, diffusion="hybrid", keep_out=keep_out)
+    sc.set_numerics(c0=c0, diffusion="hybrid", keep_out=keep_out, **numerics)
     xc, half = sc.snap(0.2), sc.snap(width / 2)
     sc.fluid_block(xc - half, xc + half, z0 - sc.snap(0.04) - 2 * dx, z0 - 2 * dx, velocity=(0.0, U),
                    hydrostatic=False)

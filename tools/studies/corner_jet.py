@@ -28,6 +28,7 @@ and in slams"):
   moves; not yet run on CUDA (docs/known-issues.md, "Not yet run on a GPU").
 """
 import argparse
+import ast
 
 import numpy as np
 
@@ -35,6 +36,14 @@ import wsph
 from tests.cases import ON_FACE
 from tests.cases.corner_jet import DX, build
 from wsph.bodies import penetration
+
+
+def literal(text):
+    """A --set value as a Python literal (number, True/False), else the text itself."""
+    try:
+        return ast.literal_eval(text)
+    except (ValueError, SyntaxError):
+        return text
 
 
 def main(argv=None):
@@ -48,10 +57,13 @@ def main(argv=None):
     p.add_argument("--t-end", type=float, default=0.15)
     p.add_argument("--c0", type=float, default=31.3, help="sound speed [m/s]")
     p.add_argument("--keep-out", action="store_true", help="Numerics.keep_out (not in the paper)")
+    p.add_argument("--dx", type=float, default=DX, help="particle spacing [m] (the breakwater's s/4; the deck's: 0.002875)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a further numerics option")
     p.add_argument("--device", default="cpu")
     a = p.parse_args(argv)
-    dx = DX
-    sc, box = build(a.u, a.w, a.ghosts, a.thickness, a.layers, a.c0, a.diffusion, a.t_end, a.keep_out)
+    dx = a.dx
+    sc, box = build(a.u, a.w, a.ghosts, a.thickness, a.layers, a.c0, a.diffusion, a.t_end, a.keep_out, dx=dx,
+                    **{k: literal(v) for k, v in wsph.parse_sets(a.set).items()})
     x0, x1, z0, z1 = box
     sim = wsph.Simulation(sc, device=a.device)
     worst, moves = 0.0, 0

@@ -32,7 +32,9 @@ import argparse
 
 import numpy as np
 
+import wsph
 from tests.cases.slam_plate import DX, simulate
+from tools.studies.corner_jet import literal
 
 
 def main(argv=None):
@@ -44,10 +46,13 @@ def main(argv=None):
     p.add_argument("--width", type=float, default=0.06, help="block width [m]")
     p.add_argument("--where", action="store_true", help="print where the inside particles are")
     p.add_argument("--keep-out", action="store_true", help="Numerics.keep_out (not in the paper)")
+    p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                   help="a further numerics option (wall_contact=False: the paper's formulation)")
     p.add_argument("--device", default="cpu")
     a = p.parse_args(argv)
     worst, most, moves, sim = 0.0, 0, 0, None
-    for r in simulate(a.U, a.c0, a.t_end, a.ghosts, a.width, a.keep_out, a.device):
+    for r in simulate(a.U, a.c0, a.t_end, a.ghosts, a.width, a.keep_out, a.device,
+                      **{k: literal(v) for k, v in wsph.parse_sets(a.set).items()}):
         d, inside, depth, sim = r["fluid"], r["inside"], r["depth"], r["sim"]
         x0, _, z0, _ = r["plate"]
         dev = d["rho"] / sim.numerics.rho0 - 1.0

@@ -1,0 +1,102 @@
+"""The wall contact (``Numerics.wall_contact``, on by default; docs/design.md, "Ghosts").
+
+1. The formula: a point d from a body's nearest face (d = max_k (x - a_k) . n_k, negative inside)
+   or from a container wall (along its inward normal) gets a = n c0^2 / (4 d_c) (1 - d / d_c)^2 for
+   d < d_c = dx/4 and nothing beyond; a particle at rest on the lattice (dx/2 from a face) never
+   feels it.
+2. The micro-cases of the entries into thin solids at the deck's dx (2.875 mm, H_d/4), keep_out
+   off: a slam under a plate 4 dx thick at 4 and 6 m/s (tests/cases/slam_plate.py, c0 = 25.3 m/s,
+   checked every 1 ms over 0.08 s) and a jet falling over a thin piece's corner
+   (tests/cases/corner_jet.py, every 5 ms over 0.15 s) keep 0 particles inside. With the paper's
+   wall (``wall_contact=False``) the slam at 4 m/s puts up to 8 particles 1.82 dx deep and the jet
+   0.66 dx deep (measured, CPU): the assertions below need some water in, not those figures.
+"""
+import numpy as np
+import pytest
+import warp as wp
+
+import wsph
+from kernels.bodies import Solids, wall_contact
+from tests.cases import ON_FACE
+from wsph.bodies import penetration
+from wsph.simulation import Simulation
+
+wp.config.quiet = True
+
+DECK_DX = 0.002875
+
+
+@wp.kernel
+def contact_at(points: wp.array(dtype=wp.vec2), solids: Solids, c0: float, d_c: float,
+               out: wp.array(dtype=wp.vec2)):
+    i = wp.tid()
+    out[i] = wall_contact(points[i], solids, c0, d_c)
+
+
+def test_contact_formula_and_range():
+    dx, c0 = 0.01, 20.0
+    sc = wsph.Scene(name="contact", dx=dx, t_end=0.1, still_water=0.1)
+    sc.tank(0.0, 1.0, 0.0, 1.0)
+    sc.rectangle("plate", 0.4, 0.6, 0.5, 0.54)
+    sc.set_numerics(c0=c0)
+    sc.fluid_block(0.0, 1.0, 0.0, 0.1)
+    sim = Simulation(sc, device="cpu", use_graph=False)
+    d_c = sim.numerics.kernel_params().contact_range
+    assert d_c == pytest.approx(dx / 4)
+    # under the bottom face (normal -z), above the top face (+z), beside the left face (-x), and a
+    # point diagonally off the lower left corner (its sector: the face of the larger distance)
+    d = np.array([0.6, 0.5, 0.25, 0.2, 0.1, 0.0, -0.1, -0.3]) * dx
+    pts = [(0.5, 0.5 - di) for di in d] + [(0.5, 0.54 + di) for di in d] + [(0.4 - di, 0.52) for di in d]
+    pts += [(0.4 - 0.2 * dx, 0.5 - 0.1 * dx)]
+    pts += [(0.5, di) for di in d] + [(1.0 - di, 0.3) for di in d]  # the tank's bed (+z) and right wall (-x)
+    pts = np.array(pts, dtype=np.float32)
+    out = wp.zeros(len(pts), dtype=wp.vec2, device="cpu")
+    wp.launch(contact_at, dim=len(pts), inputs=[wp.array(pts, dtype=wp.vec2, device="cpu"), sim.solver.solids.solids,
+                                                   c0, d_c], outputs=[out], device="cpu")
+    a = out.numpy()
+    mag = np.where(d < d_c, c0**2 / (4 * d_c) * (1 - d / d_c) ** 2, 0.0)
+    n = len(d)
+    for k, normal in enumerate(((0.0, -1.0), (0.0, 1.0), (-1.0, 0.0), (0.0, 1.0), (-1.0, 0.0))):
+        got = a[k * n + (k >= 3):(k + 1) * n + (k >= 3)]
+        np.testing.assert_allclose(got, mag[:, None] * np.array(normal), rtol=2e-3, atol=1e-3)
+    assert np.all(a[[0, 1, n, n + 1, 2 * n, 2 * n + 1]] == 0.0)  # dx/2 and more from a face: nothing
+    # off the corner: 0.2 dx from the left face's line, 0.1 dx from the bottom's: the left face acts
+    np.testing.assert_allclose(a[3 * n], [-c0**2 / (4 * d_c) * (1 - 0.8) ** 2, 0.0], rtol=2e-3, atol=1e-3)
+
+
+@pytest.mark.parametrize("U", [4.0, 6.0])
+def test_slam_under_a_thin_plate_stays_out(U):
+    from tests.cases import slam_plate
+
+    m0 = None
+    for r in slam_plate.simulate(U=U, t_end=0.08):
+        d = r["fluid"]
+        m0 = float(np.sum(d["mass"], dtype=np.float64)) if m0 is None else m0
+        assert float(np.sum(d["mass"], dtype=np.float64)) == m0
+        assert np.all(np.isfinite(d["x"])) and np.all(np.isfinite(d["z"]))
+        assert int(r["inside"].sum()) == 0, f"t = {r['t']:.3f} s: {int(r['inside'].sum())} inside the plate"
+        # nor through the tank's walls (at 6 m/s some spray leaves over its open top, 0.2 m above
+        # the plate, and falls beside it: that is not through a wall)
+        low = d["z"] < 0.4
+        depth, _ = penetration(np.c_[d["x"][low], d["z"][low]], r["sim"].scene.container, [])
+        assert np.all(depth <= ON_FACE)
+        assert r["sim"].solver.take_kept_out() == 0
+
+
+def corner_jet_deepest(**numerics):
+    from tests.cases import corner_jet as cj
+
+    sc, _ = cj.build(dx=DECK_DX, **numerics)
+    sim = Simulation(sc, device="cpu")
+    worst = 0.0
+    for t in np.arange(0.005, sc.t_end + 1e-9, 0.005):
+        sim.solver.advance_to(float(t))
+        d = sim.fluid()
+        depth, _ = penetration(np.c_[d["x"], d["z"]], sc.container, sc.bodies)  # the piece and the tank
+        worst = max(worst, float(depth.max()))
+    return worst / DECK_DX
+
+
+def test_jet_over_a_thin_corner_stays_out():
+    assert corner_jet_deepest() <= ON_FACE / DECK_DX
+    assert corner_jet_deepest(wall_contact=False) > 0.2  # the paper's wall lets it in (0.66 dx)
