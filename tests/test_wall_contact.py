@@ -10,6 +10,8 @@
    (tests/cases/corner_jet.py, every 5 ms over 0.15 s) keep 0 particles inside. With the paper's
    wall (``wall_contact=False``) the slam at 4 m/s puts up to 8 particles 1.82 dx deep and the jet
    0.66 dx deep (measured, CPU): the assertions below need some water in, not those figures.
+3. A plate 4 dx thick leaning on the bed with water on both sides (tests/cases/leaning_plate.py):
+   no particle in its foot or through the bed.
 """
 import numpy as np
 import pytest
@@ -100,3 +102,34 @@ def corner_jet_deepest(**numerics):
 def test_jet_over_a_thin_corner_stays_out():
     assert corner_jet_deepest() <= ON_FACE / DECK_DX
     assert corner_jet_deepest(wall_contact=False) > 0.2  # the paper's wall lets it in (0.66 dx)
+
+
+def leaning_plate_entries(angle, t_end, **numerics):
+    """Largest count of particles inside the plate or beyond the tank's walls at the 20 ms checks,
+    and the time of the first such check (None if none), over t_end."""
+    from tests.cases import leaning_plate
+
+    sc = leaning_plate.build(angle=angle, t_end=t_end, **numerics)
+    sim = Simulation(sc, device="cpu")
+    most, first = 0, None
+    for t in np.arange(0.02, t_end + 1e-9, 0.02):
+        sim.solver.advance_to(float(t))
+        n = sim.particles_inside_solids(depth=ON_FACE)
+        if n and first is None:
+            first = float(t)
+        most = max(most, n)
+        if sim.solver.check(sc.density_band, sc.domain):
+            break  # the paper's wall: the leak takes the run out of the density band
+    return most, first
+
+
+@pytest.mark.parametrize("angle", [30.0, -60.0])
+def test_plate_leaning_on_the_bed_holds(angle):
+    """With the contact no particle gets into the plate's foot or out through the bed over 0.2 s
+    (30 degrees towards the shallow side, 60 towards the deep side: the acute corner under the overhang on
+    either side). The paper's wall at 30 degrees lets the acute corner's water into the foot and
+    out through the bed within 0.04 s (measured: 3.69 dx deep at 0.06 s, then out of the band)."""
+    assert leaning_plate_entries(angle, 0.2) == (0, None)
+    if angle == 30.0:
+        most, first = leaning_plate_entries(angle, 0.1, wall_contact=False)
+        assert most > 0 and first <= 0.06
