@@ -29,8 +29,8 @@ class Solids:
     face_n    (F,) vec2   outward unit normal of each face
     face_first(B,) int32  first face of each body;  face_count (B,) int32
     moving    (M,) int32  the bodies with a prescribed motion
-    wall_a, wall_b (W,) vec2  ends of the container's walls (its faces less the open ones) [m]
-    wall_n    (W,) vec2   inward unit normal of each container wall
+    edge_a, edge_b (C,) vec2  ends of each face of the container, counter-clockwise [m]
+    edge_wall (C,) int32  1 for a wall, 0 for an open face
     """
 
     offset: wp.array(dtype=wp.vec2)
@@ -41,9 +41,9 @@ class Solids:
     face_first: wp.array(dtype=wp.int32)
     face_count: wp.array(dtype=wp.int32)
     moving: wp.array(dtype=wp.int32)
-    wall_a: wp.array(dtype=wp.vec2)
-    wall_b: wp.array(dtype=wp.vec2)
-    wall_n: wp.array(dtype=wp.vec2)
+    edge_a: wp.array(dtype=wp.vec2)
+    edge_b: wp.array(dtype=wp.vec2)
+    edge_wall: wp.array(dtype=wp.int32)
 
 
 @wp.func
@@ -117,13 +117,49 @@ def wall_contact(x: wp.vec2, solids: Solids, c0: float, d_c: float) -> wp.vec2:
                     d = dk
                     n = solids.face_n[first + k]
             a = a + n * contact_acceleration(d, c0, d_c)
-    for w in range(solids.wall_a.shape[0]):
-        wa = solids.wall_a[w]
-        t_ab = solids.wall_b[w] - wa
-        t = wp.dot(x - wa, t_ab) / wp.dot(t_ab, t_ab)
-        if t >= 0.0 and t <= 1.0:
-            n = solids.wall_n[w]
-            d = wp.dot(x - wa, n)
-            if d > -WALL_REACH * d_c:
-                a = a + n * contact_acceleration(d, c0, d_c)
+    for w in range(solids.edge_a.shape[0]):
+        if solids.edge_wall[w] == 1:
+            wa = solids.edge_a[w]
+            t_ab = solids.edge_b[w] - wa
+            t = wp.dot(x - wa, t_ab) / wp.dot(t_ab, t_ab)
+            if t >= 0.0 and t <= 1.0:
+                n = wall_inward_normal(wa, solids.edge_b[w])
+                d = wp.dot(x - wa, n)
+                if d > -WALL_REACH * d_c:
+                    a = a + n * contact_acceleration(d, c0, d_c)
     return a
+
+
+@wp.func
+def wall_inward_normal(a: wp.vec2, b: wp.vec2) -> wp.vec2:
+    """Unit normal of the container face a -> b pointing into the fluid region (counter-clockwise
+    faces: the left of a -> b)."""
+    t = wp.normalize(b - a)
+    return wp.vec2(-t[1], t[0])
+
+
+@wp.func
+def through_container_wall(x: wp.vec2, solids: Solids, depth: float) -> bool:
+    """True when x is outside the container, more than ``depth`` from it, and the container's
+    face nearest to it is a wall (not an open face): a particle that went through a wall, not
+    one thrown over an open top. Crossing-number test over the container's faces."""
+    n_faces = solids.edge_a.shape[0]
+    if n_faces == 0:
+        return False
+    crossings = int(0)
+    best = float(1.0e30)
+    wall = int(0)
+    for k in range(n_faces):
+        a = solids.edge_a[k]
+        b = solids.edge_b[k]
+        if (a[1] > x[1]) != (b[1] > x[1]):
+            xc = a[0] + (x[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1])
+            if x[0] < xc:
+                crossings += 1
+        ab = b - a
+        t = wp.clamp(wp.dot(x - a, ab) / wp.dot(ab, ab), 0.0, 1.0)
+        dist = wp.length(x - (a + t * ab))
+        if dist < best:
+            best = dist
+            wall = solids.edge_wall[k]
+    return crossings % 2 == 0 and best > depth and wall == 1

@@ -1,7 +1,7 @@
 """Run-time validity: NaN, the weakly-compressible density band, the domain; the optional keep-out step."""
 import warp as wp
 
-from .bodies import Solids, sector_of
+from .bodies import Solids, sector_of, through_container_wall
 
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})
@@ -16,12 +16,16 @@ def validity_check(
     band: float,
     lower: wp.vec2,
     upper: wp.vec2,
+    solids: Solids,
+    wall_depth: float,
     n_bad: wp.array(dtype=wp.int32),
     bad_index: wp.array(dtype=wp.int32),
     bad_kind: wp.array(dtype=wp.int32),
 ):
-    """Flag particles that are not finite (kind 1), outside |rho/rho0 - 1| <= band (kind 2)
-    or outside the domain box [lower, upper] (kind 3); the first len(bad_index) are listed."""
+    """Flag particles that are not finite (kind 1), outside |rho/rho0 - 1| <= band (kind 2),
+    through a container wall by more than ``wall_depth`` (kind 4: outside the container, its
+    nearest face a wall; ``bodies.through_container_wall``) or outside the domain box [lower,
+    upper] (kind 3); the first len(bad_index) are listed."""
     i = wp.tid()
     xi = x[i]
     ui = u[i]
@@ -32,6 +36,8 @@ def validity_check(
         kind = 1
     elif wp.abs(r / rho0 - 1.0) > band:
         kind = 2
+    elif through_container_wall(xi, solids, wall_depth):
+        kind = 4
     elif xi[0] < lower[0] or xi[0] > upper[0] or xi[1] < lower[1] or xi[1] > upper[1]:
         kind = 3
     if kind > 0:

@@ -133,3 +133,34 @@ def test_plate_leaning_on_the_bed_holds(angle):
     if angle == 30.0:
         most, first = leaning_plate_entries(angle, 0.1, wall_contact=False)
         assert most > 0 and first <= 0.06
+
+
+def test_a_particle_through_a_container_wall_is_an_error_with_its_id_and_place():
+    """A particle outside the container by more than R behind a wall stops the run, named by its
+    id and place; one in the wall's ghost layer (within R) is counted inside, not an error; one
+    above the tank's open top is neither."""
+    from wsph.errors import RunError
+
+    dx = 0.02
+    sc = wsph.Scene(name="through", dx=dx, t_end=0.02, still_water=0.2)
+    sc.tank(0.0, 0.6, 0.0, 0.4)
+    sc.set_numerics(c0=15.0)
+    sc.fluid_block(0.0, 0.6, 0.0, 0.2)
+    sim = Simulation(sc, device="cpu", use_graph=False)
+    sol = sim.solver
+    R = sim.numerics.r_cut
+    x = sol.state.x.numpy()
+    ids = sol.state.ids.numpy()
+    top = np.argsort(x[:, 1])[-3:]  # three surface particles, moved without changing their density
+    x[top[0]] = (0.6 + 0.5 * R, 0.1)  # in the right wall's ghost layer
+    x[top[1]] = (0.3, 0.45)  # above the open top
+    sol.state.x.assign(x)
+    assert sol.check(sc.density_band, sc.domain) == []
+    assert sim.particles_inside_solids() == 1
+    x[top[2]] = (0.6 + 1.2 * R, 0.1)  # through the right wall, beyond its ghosts (and the domain)
+    sol.state.x.assign(x)
+    bad = sol.check(sc.density_band, sc.domain)
+    assert [(b[0], b[1]) for b in bad] == [(int(ids[top[2]]), "through a container wall")]
+    assert bad[0][2] == pytest.approx((0.6 + 1.2 * R, 0.1), abs=1e-6)
+    with pytest.raises(RunError, match=rf"id {int(ids[top[2]])} through a container wall at \(0\.\d+, 0\.1\)"):
+        sim._check()

@@ -339,7 +339,9 @@ class FluidSolver:
             arr.assign(np.ascontiguousarray(d[key]).astype(arr.numpy().dtype).reshape(arr.numpy().shape))
 
     def check(self, band: float, domain, max_report: int = 8) -> list:
-        """Particles that are NaN, outside |rho/rho0-1| <= band or outside domain (xmin, xmax, zmin, zmax).
+        """Particles that are NaN, outside |rho/rho0-1| <= band, through a container wall (outside
+        the container, beyond its ghosts' reach R, by a wall rather than an open face) or outside
+        domain (xmin, xmax, zmin, zmax).
 
         Returns [(id, reason, (x, z), detail), ...] for at most ``max_report`` of them, detail
         giving rho/rho0 - 1 and |u| (what tells an impact transient from a blow-up), and the
@@ -351,13 +353,15 @@ class FluidSolver:
         kind = wp.zeros(max_report, dtype=wp.int32, device=self.device)
         xmin, xmax, zmin, zmax = domain
         wp.launch(kchecks.validity_check, dim=self.n, device=self.device,
-                  inputs=[s.x, s.u, s.rho, self.numerics.rho0, band, wp.vec2(xmin, zmin), wp.vec2(xmax, zmax)],
+                  inputs=[s.x, s.u, s.rho, self.numerics.rho0, band, wp.vec2(xmin, zmin), wp.vec2(xmax, zmax),
+                          self.solids.solids, self.numerics.r_cut],
                   outputs=[n_bad, idx, kind])
         count = int(n_bad.numpy()[0])
         self.last_bad_count = count
         if count == 0:
             return []
-        reasons = {1: "not finite", 2: "density outside band", 3: "outside the domain"}
+        reasons = {1: "not finite", 2: "density outside band", 3: "outside the domain",
+                   4: "through a container wall"}
         k = min(count, max_report)
         idx, kind = idx.numpy()[:k], kind.numpy()[:k]
         x, u, rho, ids = s.x.numpy(), s.u.numpy(), s.rho.numpy(), s.ids.numpy()

@@ -64,12 +64,11 @@ class SolidSet:
         s.face_count = wp.array(np.array(count, dtype=np.int32), dtype=wp.int32, device=device)
         moving = [i + 1 for i, b in enumerate(self.bodies) if b.motion is not None]
         s.moving = wp.array(np.array(moving, dtype=np.int32), dtype=wp.int32, device=device)
-        walls = ([k for k in range(container.polygon.n_faces) if k not in container.open_faces]
-                 if container is not None else [])
         cp = container.polygon if container is not None else None
-        for name, values in (("wall_a", cp.a[walls] if walls else []), ("wall_b", cp.b[walls] if walls else []),
-                             ("wall_n", -cp.normals[walls] if walls else [])):
-            setattr(s, name, wp.array(np.array(values, dtype=np.float32).reshape(-1, 2), dtype=wp.vec2, device=device))
+        s.edge_a = wp.array(np.asarray(cp.a if cp else [], dtype=np.float32).reshape(-1, 2), dtype=wp.vec2, device=device)
+        s.edge_b = wp.array(np.asarray(cp.b if cp else [], dtype=np.float32).reshape(-1, 2), dtype=wp.vec2, device=device)
+        s.edge_wall = wp.array(np.array([int(k not in container.open_faces) for k in range(cp.n_faces)] if cp else [],
+                                        dtype=np.int32), dtype=wp.int32, device=device)
         self.solids = s
         # The ghosts are sorted once by (group, cell): group 0 the fixed ghosts, group m the ghosts
         # of the m-th moving body, queried in that body's frame (wsph.neighbours.ghost_cells).
@@ -205,8 +204,8 @@ def empty_solids(device) -> SolidSet:
     s.n_ghosts, s.n_moving, s.max_displacement = 0, 0, 0.0
     _, s.cells = ghost_cells(np.zeros((0, 2)), np.zeros(0, int), [0], 1.0, device)
     sol = kbodies.Solids()
-    for name, dt in (("face_a", wp.vec2), ("face_n", wp.vec2), ("moving", wp.int32), ("wall_a", wp.vec2),
-                     ("wall_b", wp.vec2), ("wall_n", wp.vec2)):
+    for name, dt in (("face_a", wp.vec2), ("face_n", wp.vec2), ("moving", wp.int32), ("edge_a", wp.vec2),
+                     ("edge_b", wp.vec2), ("edge_wall", wp.int32)):
         setattr(sol, name, _empty(dt, device))
     # body 0 (the static frame) exists as in SolidSet: a probe reads offset[0] (a zero-size array
     # there made a probe in a scene without walls read out of bounds)
