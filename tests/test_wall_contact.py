@@ -105,33 +105,41 @@ def test_jet_over_a_thin_corner_stays_out():
 
 
 def leaning_plate_entries(angle, t_end, **numerics):
-    """Largest count of particles inside the plate or beyond the tank's walls at the 20 ms checks,
-    and the time of the first such check (None if none), over t_end."""
+    """(largest count of particles inside the plate or beyond the tank's walls at the 20 ms
+    checks, the time of the first such check or None, the time of the first check outside the
+    density band or None) over t_end; the run goes on past a failed density check."""
     from tests.cases import leaning_plate
 
     sc = leaning_plate.build(angle=angle, t_end=t_end, **numerics)
     sim = Simulation(sc, device="cpu")
-    most, first = 0, None
+    most, first, banned = 0, None, None
     for t in np.arange(0.02, t_end + 1e-9, 0.02):
         sim.solver.advance_to(float(t))
         n = sim.particles_inside_solids(depth=ON_FACE)
         if n and first is None:
             first = float(t)
         most = max(most, n)
-        if sim.solver.check(sc.density_band, sc.domain):
-            break  # the paper's wall: the leak takes the run out of the density band
-    return most, first
+        if banned is None and sim.solver.check(sc.density_band, sc.domain):
+            banned = float(t)
+            if not numerics.get("wall_contact", True):
+                break  # the paper's wall: the leak takes the run out of the density band
+    return most, first, banned
 
 
 @pytest.mark.parametrize("angle", [30.0, -60.0])
 def test_plate_leaning_on_the_bed_holds(angle):
     """With the contact no particle gets into the plate's foot or out through the bed over 0.2 s
-    (30 degrees towards the shallow side, 60 towards the deep side: the acute corner under the overhang on
-    either side). The paper's wall at 30 degrees lets the acute corner's water into the foot and
-    out through the bed within 0.04 s (measured: 3.69 dx deep at 0.06 s, then out of the band)."""
-    assert leaning_plate_entries(angle, 0.2) == (0, None)
+    (30 degrees towards the shallow side, 60 towards the deep side: the acute corner under the
+    overhang on either side), and every 20 ms check is within the density band. The paper's wall
+    at 30 degrees lets the acute corner's water into the foot and out through the bed within 0.04 s
+    (measured: 3.69 dx deep at 0.06 s, then out of the band).
+
+    Not checked here: the first 16 ms, when the lattice cut by the tilted faces sends an acoustic
+    transient (|rho/rho0 - 1| up to 0.13 at 30 degrees, 0.18 at -60, then below 0.04 from 20 ms
+    on; docs/known-issues.md, "Walls at an angle")."""
+    assert leaning_plate_entries(angle, 0.2) == (0, None, None)
     if angle == 30.0:
-        most, first = leaning_plate_entries(angle, 0.1, wall_contact=False)
+        most, first, _ = leaning_plate_entries(angle, 0.1, wall_contact=False)
         assert most > 0 and first <= 0.06
 
 
