@@ -45,7 +45,8 @@ def test_perforated_breakwater_ci_size():
                          probe_every=0.01, density_band=0.05)  # the solver's strict band, not the paper run's
     sim = Simulation(sc, device="cpu")
     assert all(b.mode == "multi" for b in sim.solver.solids.blocks[2:])
-    sim.run()
+    records = []
+    sim.run(progress=lambda p: records.append(p.record) if p.record is not None else None)
     pr = sim.probes()
     t = pr["gauges"]["t"]
     front = pr["gauges"]["front"]
@@ -64,11 +65,11 @@ def test_perforated_breakwater_ci_size():
     dyn = pr["dynamic_pressure"]
     mid = min(sea, key=lambda k: abs(z[list(sea).index(k)] - 0.5 * sc.still_water))
     assert dyn[mid][crest] > 0
-    # known issue (docs/known-issues.md, thin solids): at this dx the jets through 4-dx openings let single particles
-    # graze the slotted wall's corners (0.06-0.22 dx deep, 1-3 particles by t = 3.5 s; in a 2.5 m
-    # flume one went deeper than dx/4). None may go deeper than dx/4 here; the strict count is for
-    # the full-resolution run.
-    assert sim.particles_inside_solids(depth=0.25 * sc.dx) == 0
+    # no particle inside a solid at any output (docs/design.md, "Ghosts": the contact). With the
+    # paper's wall (wall_contact=False) the jets through the 4-dx openings let single particles
+    # graze the slotted wall's corners here (0.06-0.22 dx deep, 1-3 particles by t = 3.5 s)
+    assert len(records) == 8 and [r["particles_inside_solids"] for r in records] == [0] * 8
+    assert sim.particles_inside_solids() == 0
     loads = pr["loads"]
     assert np.nanmax(np.abs(loads["front_0.Fx"])) > 0
 
