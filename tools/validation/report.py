@@ -96,7 +96,8 @@ def dam_section(r, out):
             f"particles, {r['steps']} steps, {r['wall_s']:.1f} s on {r['device']}).",
             f"One fitted time shift {r['time_shift']:+.3f} (the experiment's gate opened in finite time); "
             f"largest error in T for Z >= 1.44: {r['max_rel_error_T'] * 100:.2f} % (criterion 5 %): "
-            f"**{_verdict(ok)}**. Particles inside solids: {r['inside_solids']}.", "",
+            f"**{_verdict(ok)}**. Particles inside solids or through a wall, most at once over the {len(r['T'])} "
+            f"samples: {r['inside_solids']} (criterion 0).", "",
             "![dam break](dam_break.png)", ""]
 
 

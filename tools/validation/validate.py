@@ -133,13 +133,15 @@ def dam_break(device, size):
     sim = Simulation(sc, device=device)
     dx = a / n
     scale = math.sqrt(2 * 9.81 / a)
-    Ts, Zs = [], []
+    Ts, Zs, inside = [], [], 0
     wall = time.time()
     for k in range(1, 35):
         T = 0.1 * k
         sim.solver.advance_to(T / scale)
         Ts.append(T)
-        Zs.append(surge_front(sim.fluid(), dx, a))
+        d = sim.fluid()
+        Zs.append(surge_front(d, dx, a))
+        inside = max(inside, sim.particles_inside_solids(fluid=d))  # inside a solid or through a wall, most at once
     wall = time.time() - wall
     Ts, Zs = np.array(Ts), np.array(Zs)
     T_sim = np.interp(MM_Z, Zs, Ts)
@@ -150,7 +152,7 @@ def dam_break(device, size):
         "case": "dam_break", "n": n, "dx": dx, "particles": sim.solver.n, "steps": sim.solver.step_count,
         "wall_s": wall, "device": wp.get_device(device).name, "T": Ts.tolist(), "Z": Zs.tolist(),
         "T_sim_at_MM_Z": T_sim.tolist(), "time_shift": shift, "max_rel_error_T": float(np.abs(err).max()),
-        "errors": err.tolist(), "inside_solids": sim.particles_inside_solids(),
+        "errors": err.tolist(), "inside_solids": inside,
     }
 
 
