@@ -33,13 +33,15 @@ def build(dx=None, depth=0.65, L=9.0, stroke_half=0.25, T=2.0, paddle_start="sin
           deck_length=0.61,
           deck_thickness=0.0115, deck_top_above_swl=0.0525, deck_x=2.0, ghosts="auto", t_end=3.6,
           output_every=0.05, probe_every=0.005, diffusion="hybrid", density_band=0.3, c0=None,
-          keep_out=False):
+          keep_out=False, wall_contact=True):
     """dx [m] (default deck_thickness / 4), depth [m], L [m] flume length, stroke_half [m] = S0/2,
     T [s], paddle_start "sine" (ramped sine) or "rest" ((S0/2)(1 - cos w t), ``wsph.motion.PistonSine``),
     ramp_periods: the start-up ramp in periods (default 0.5 for "sine", none for "rest"), deck_* [m] the deck's size and place, ghosts for the deck, density_band: the run stops
     when a particle's |rho/rho0 - 1| exceeds it, c0 [m/s] sound speed (default 10 max(sqrt(g
     depth), 2 w S0/2) = 25.3 m/s), keep_out: put particles found inside the deck back on its
-    faces after each step (``Numerics.keep_out``, not in the paper; off in the published run).
+    faces after each step (``Numerics.keep_out``, not in the paper; off in the published run),
+    wall_contact: the wall model's contact (``Numerics.wall_contact``; False: the paper's wall,
+    as in the published run).
 
     density_band 0.3 (the solver's default is 0.05): the crest slams into the deck and breaks
     behind it at up to 6-8 m/s against c0 = 25.3 m/s, and an impact at U raises the density by
@@ -68,7 +70,8 @@ def build(dx=None, depth=0.65, L=9.0, stroke_half=0.25, T=2.0, paddle_start="sin
     z0 = z1 - scene.snap(deck_thickness)
     x0, x1 = scene.snap(deck_x), scene.snap(deck_x + deck_length)
     scene.rectangle("deck", x0, x1, z0, z1, ghosts=ghosts)
-    scene.set_numerics(diffusion=diffusion, keep_out=bool(keep_out), **({"c0": float(c0)} if c0 else {}))
+    scene.set_numerics(diffusion=diffusion, keep_out=bool(keep_out), wall_contact=bool(wall_contact),
+                       **({"c0": float(c0)} if c0 else {}))
     scene.fluid_block(0.0, L, 0.0, depth)
     scene.patch("rear_deck", x1, x1 + deck_thickness, z0, z1)
     scene.load("deck")

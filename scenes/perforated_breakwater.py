@@ -43,7 +43,8 @@ def wall_pieces(openings, d2, top):
 
 def build(dx=None, s=0.018, depth=0.4, L=4.0, H=0.1, T=1.15, B=0.54, d2=0.04, openings="0.12,0.28,0.44",
           wall_top=0.6, ghosts="auto", second_order=True, ramp_periods=2.0, t_end=10.0, output_every=0.05,
-          probe_every=0.005, diffusion="hybrid", c0=None, density_band=0.15, keep_out=False):
+          probe_every=0.005, diffusion="hybrid", c0=None, density_band=0.15, keep_out=False,
+          wall_contact=True):
     """dx [m] (default s/4), s [m] front-wall thickness, depth [m], L [m] flume length with the chamber,
     H [m], T [s] waves, B [m] chamber width, d2 [m] opening height, openings: lower edges [m],
     c0 [m/s] sound speed (default 10 sqrt(2 g (depth + H)) = 31 m/s: ten times the speed of water
@@ -55,7 +56,8 @@ def build(dx=None, s=0.018, depth=0.4, L=4.0, H=0.1, T=1.15, B=0.54, d2=0.04, op
     largest deviation at the outputs -0.089, all of them at particles that have entered the
     front-wall pieces; docs/known-issues.md), keep_out: put particles found inside
     the front-wall pieces back on their faces after each step (``Numerics.keep_out``, not in the
-    paper; off in the published run)."""
+    paper; off in the published run), wall_contact: the wall model's contact (``Numerics.wall_contact``;
+    False: the paper's wall, as in the published run)."""
     dx = dx if dx is not None else s / 4
     motion = PistonSine.for_wave(H, T, depth, second_order=second_order, ramp=ramp_periods * T)
     scene = wsph.Scene(name="perforated_breakwater", dx=dx, t_end=t_end, still_water=depth,
@@ -72,7 +74,7 @@ def build(dx=None, s=0.018, depth=0.4, L=4.0, H=0.1, T=1.15, B=0.54, d2=0.04, op
         scene.rectangle(f"front_{k}", xf, xr, scene.snap(z0), scene.snap(z1), ghosts=ghosts)
         scene.load(f"front_{k}")
     scene.set_numerics(diffusion=diffusion, c0=c0 if c0 else 10.0 * (2.0 * 9.81 * (depth + H)) ** 0.5,
-                       keep_out=bool(keep_out))
+                       keep_out=bool(keep_out), wall_contact=bool(wall_contact))
     scene.fluid_block(0.0, L, 0.0, depth)
     n = int(round(wall_top / dx))
     for i in range(n):
