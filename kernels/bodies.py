@@ -105,18 +105,10 @@ def wall_contact(x: wp.vec2, solids: Solids, c0: float, d_c: float) -> wp.vec2:
     """
     a = wp.vec2(0.0)
     for b in range(1, solids.face_first.shape[0]):
-        count = solids.face_count[b]
-        if count > 0:
-            first = solids.face_first[b]
-            xl = x - solids.offset[b]
-            d = float(-1.0e30)
-            n = wp.vec2(0.0)
-            for k in range(count):
-                dk = wp.dot(xl - solids.face_a[first + k], solids.face_n[first + k])
-                if dk > d:
-                    d = dk
-                    n = solids.face_n[first + k]
-            a = a + n * contact_acceleration(d, c0, d_c)
+        if solids.face_count[b] > 0:
+            f = solids.face_first[b] + sector_of(x, b, solids)
+            n = solids.face_n[f]
+            a = a + n * contact_acceleration(wp.dot(x - solids.offset[b] - solids.face_a[f], n), c0, d_c)
     for w in range(solids.edge_a.shape[0]):
         if solids.edge_wall[w] == 1:
             wa = solids.edge_a[w]

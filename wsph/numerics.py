@@ -55,8 +55,9 @@ class Numerics:
     kernel_radius_over_h  R / h, the kernel's cut radius (the paper's: 3)
     kernel_tail_order     how many derivatives of W vanish at R besides W itself (0: the
                     paper's shifted Gaussian; up to 3; docs/known-issues.md)
-    wall_contact    a contact acceleration from a body's face on particles closer than dx/4 to it
-                    (``kernels.bodies.wall_contact``); not in the paper (docs/design.md, "Ghosts")
+    wall_contact    a contact acceleration from a body's face or a container wall on particles
+                    closer than dx/4 to it (``kernels.bodies.wall_contact``); not in the paper;
+                    False gives the paper's wall (docs/design.md, "Ghosts")
     keep_out        after each step, put a fluid particle found inside a static body back on the
                     body's nearest face, its velocity into the body removed (counted in
                     log.jsonl). Not in the paper; off by default (docs/design.md, "Decisions")
