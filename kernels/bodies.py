@@ -97,7 +97,9 @@ def wall_contact(x: wp.vec2, solids: Solids, c0: float, d_c: float) -> wp.vec2:
     (docs/design.md, "Ghosts": the contact).
 
     Each body b: along the outward normal n_k of its face k that gives d = max_k (x - a_k) . n_k
-    (the particle's sector; d < 0 inside the body), ``contact_acceleration(d)``. Each container
+    (the particle's sector; d < 0 inside the body), ``contact_acceleration(d)``; outside, off
+    the face's ends (beside a corner), d is the distance to the nearer end and the push is away
+    from it: a point near the line of a face beyond a corner is not near the body. Each container
     wall a -> b: along its inward normal, at the distance d = (x - a) . n of a particle whose
     foot falls on the wall (0 <= t <= 1) and that is less than WALL_REACH d_c (2 dx) behind it. The work over
     d_c, c0^2 / 12 per unit mass, stops a particle that meets a face at a normal speed below
@@ -105,10 +107,23 @@ def wall_contact(x: wp.vec2, solids: Solids, c0: float, d_c: float) -> wp.vec2:
     """
     a = wp.vec2(0.0)
     for b in range(1, solids.face_first.shape[0]):
-        if solids.face_count[b] > 0:
-            f = solids.face_first[b] + sector_of(x, b, solids)
+        count = solids.face_count[b]
+        if count > 0:
+            k = sector_of(x, b, solids)
+            f = solids.face_first[b] + k
             n = solids.face_n[f]
-            a = a + n * contact_acceleration(wp.dot(x - solids.offset[b] - solids.face_a[f], n), c0, d_c)
+            xl = x - solids.offset[b]
+            fa = solids.face_a[f]
+            d = wp.dot(xl - fa, n)
+            if d < d_c:
+                if d > 0.0:  # outside: the distance to the face's segment (its end off a corner)
+                    e = solids.face_a[solids.face_first[b] + (k + 1) % count] - fa
+                    t = wp.dot(xl - fa, e) / wp.dot(e, e)
+                    if t < 0.0 or t > 1.0:
+                        v = xl - (fa + wp.clamp(t, 0.0, 1.0) * e)
+                        d = wp.length(v)
+                        n = v / d
+                a = a + n * contact_acceleration(d, c0, d_c)
     for w in range(solids.edge_a.shape[0]):
         if solids.edge_wall[w] == 1:
             wa = solids.edge_a[w]

@@ -46,7 +46,7 @@ def test_contact_formula_and_range():
     d_c = sim.numerics.kernel_params().contact_range
     assert d_c == pytest.approx(dx / 4)
     # under the bottom face (normal -z), above the top face (+z), beside the left face (-x), and a
-    # point diagonally off the lower left corner (its sector: the face of the larger distance)
+    # point diagonally off the lower left corner (its distance: to the corner)
     d = np.array([0.6, 0.5, 0.25, 0.2, 0.1, 0.0, -0.1, -0.3]) * dx
     pts = [(0.5, 0.5 - di) for di in d] + [(0.5, 0.54 + di) for di in d] + [(0.4 - di, 0.52) for di in d]
     pts += [(0.4 - 0.2 * dx, 0.5 - 0.1 * dx)]
@@ -62,8 +62,11 @@ def test_contact_formula_and_range():
         got = a[k * n + (k >= 3):(k + 1) * n + (k >= 3)]
         np.testing.assert_allclose(got, mag[:, None] * np.array(normal), rtol=2e-3, atol=1e-3)
     assert np.all(a[[0, 1, n, n + 1, 2 * n, 2 * n + 1]] == 0.0)  # dx/2 and more from a face: nothing
-    # off the corner: 0.2 dx from the left face's line, 0.1 dx from the bottom's: the left face acts
-    np.testing.assert_allclose(a[3 * n], [-c0**2 / (4 * d_c) * (1 - 0.8) ** 2, 0.0], rtol=2e-3, atol=1e-3)
+    # off the corner: 0.2 dx from the left face's line, 0.1 dx from the bottom's, so sqrt(0.05) dx
+    # from the corner itself, which pushes it away along (-0.2, -0.1) / sqrt(0.05)
+    r = np.hypot(0.2, 0.1)
+    np.testing.assert_allclose(a[3 * n], -c0**2 / (4 * d_c) * (1 - r * dx / d_c) ** 2 * np.array([0.2, 0.1]) / r,
+                               rtol=2e-3, atol=1e-3)
 
 
 @pytest.mark.parametrize("U", [4.0, 6.0])

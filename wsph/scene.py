@@ -25,6 +25,7 @@ from .errors import InputError
 from .geometry import Polygon, lattice_in_box
 from .limits import time_count
 from .numerics import Numerics
+from .packing import off_lattice_faces, pack_near_faces
 
 
 def _finite(name, v, positive=False):
@@ -482,12 +483,31 @@ class Scene:
         for b in self.bodies:
             lay.body_mode(b)  # refuses classical ghosts on a body thinner than 2R
 
-    def fluid_outside_solids(self, x):
-        """Keep the points of x outside every body."""
+    def fluid_outside_solids(self, x, pack=True):
+        """Keep the points of x (a block of the lattice, ``Scene.lattice``) outside every body.
+
+        pack: relax the points near body faces that are not lattice lines (tilted or off the
+        multiples of dx) until their number density is uniform up to the faces, the block's
+        other edges (walls, free surface) held as they are (``wsph.packing``; docs/design.md,
+        "Packing next to a face off the lattice"). Points near lattice-line faces, and all points when every face is one, stay.
+        """
+        x = np.asarray(x, dtype=np.float64).reshape(-1, 2)
         keep = np.ones(len(x), bool)
         for b in self.bodies:
             keep &= np.max(b.polygon.signed(x), axis=1) > 0
-        return x[keep]
+        block = x
+        x = x[keep]
+        if not pack or len(x) == 0 or not off_lattice_faces([b.polygon for b in self.bodies], self.dx):
+            return x
+        try:
+            num = Numerics(dx=self.dx, **self.numerics_overrides)
+        except TypeError as e:
+            raise InputError(f"set_numerics: {e}") from None
+        half = 0.5 * self.dx
+        (x0, z0), (x1, z1) = block.min(axis=0) - half, block.max(axis=0) + half
+        region = Polygon(np.array([(x0, z0), (x1, z0), (x1, z1), (x0, z1)]))
+        packed, _, _ = pack_near_faces(x, region, [b.polygon for b in self.bodies], self.dx, num.h, num.r_cut)
+        return packed
 
 
 def _face_indices(poly, faces, what: str) -> tuple:

@@ -1,0 +1,140 @@
+"""The set-up packing next to faces off the lattice (``wsph.packing``; docs/design.md, "Packing
+next to a face off the lattice").
+
+1. The boundary integral of the kernel along a segment matches a quadrature of W.
+2. The residual F_i h (the Shepard sum's gradient with the outside of the water counted as
+   filled): a body on lattice lines is left as it is (every point stays where the lattice put
+   it); a square turned 37 degrees, a triangle turned 20 degrees and a plate 4 dx thick turned
+   37 degrees are packed to a residual no larger than that of the square on lattice lines
+   (measured: 0.013-0.014 against 0.022 there, 0.07-0.11 before packing), with the particle
+   count kept, no point inside a solid and none nearer than 0.35 dx to a face (the wall contact
+   acts below dx/4: the packed water never starts in it).
+3. Still water beside the turned square (dx = H/20, contact on, 0.5 s = 2.9 sqrt(H/g)): without the
+   packing the water next to the faces is thrown off (particles move several dx in 0.05 s and
+   the faces read tens of per cent off hydrostatic); packed, every face's mean pressure is
+   within 1.5 % of rho0 g (H - z) at its probes and no particle moves more than dx/4.
+"""
+import math
+
+import numpy as np
+import pytest
+
+import wsph
+import wsph.packing as pk
+from wsph.geometry import Polygon
+
+DX, L, H, G = 0.015, 0.6, 0.3, 9.81
+
+
+def turned(kind, angle, dx=DX):
+    """Vertices of a square (side 8 dx), a triangle (circumradius 4 dx) or a plate (8 x 4 dx)
+    centred at mid-depth, turned by ``angle`` degrees."""
+    size = 8 * dx
+    if kind == "square":
+        v = np.array([(-1, -1), (1, -1), (1, 1), (-1, 1)]) * size / 2
+    elif kind == "triangle":
+        v = np.array([(math.cos(t), math.sin(t)) for t in np.radians([-90.0, 30.0, 150.0])]) * size / 2
+    else:
+        v = np.array([(-size / 2, -2 * dx), (size / 2, -2 * dx), (size / 2, 2 * dx), (-size / 2, 2 * dx)])
+    a = math.radians(angle)
+    rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    return [tuple(np.array([L / 2, H / 2]) + rot @ p) for p in v]
+
+
+def scene(kind, angle, t_end=0.5):
+    sc = wsph.Scene(name="turned", dx=DX, t_end=t_end, still_water=H)
+    sc.tank(0.0, L, 0.0, 0.5)
+    sc.body("b", turned(kind, angle))
+    return sc
+
+
+def residual(x, poly):
+    """|F_i| h of the points within R of the body (``wsph.packing``'s residual)."""
+    num = wsph.Numerics(dx=DX)
+    h, R = num.h, num.r_cut
+    w_norm = 1.0 / (math.pi * h * h * (1.0 - (1.0 + (R / h) ** 2) * math.exp(-(R / h) ** 2)))
+    region = Polygon(np.array([(0.0, 0.0), (L, 0.0), (L, H), (0.0, H)]))
+    band = np.flatnonzero(np.min(poly.segment_distance(x), axis=1) < R)
+    i, j = pk._neighbour_pairs(x[band], x, R)
+    keep = band[i] != j
+    i, j = i[keep], j[keep]
+    r = x[j] - x[band][i]
+    f = 2 * w_norm / h**2 * np.exp(-np.sum(r * r, axis=1) / h**2)
+    F = np.zeros((len(band), 2))
+    np.add.at(F, i, DX * DX * f[:, None] * r)
+    F += pk.boundary_term(x[band], pk.region_segments(region, [poly]), h, R, w_norm)
+    return np.hypot(*F.T) * h
+
+
+def test_segment_integral_matches_quadrature():
+    num = wsph.Numerics(dx=DX)
+    h, R = num.h, num.r_cut
+    w_norm = 1.0 / (math.pi * h * h * (1.0 - 10.0 * math.exp(-9.0)))
+    a, b = np.array([0.1, 0.2]), np.array([0.13, 0.23])
+    pts = np.array([[0.11, 0.2], [0.12, 0.24], [0.1, 0.2], [0.16, 0.2], [0.2, 0.3]])
+    s = np.linspace(0.0, 1.0, 20001)
+    y = a + s[:, None] * (b - a)
+    seg = np.hypot(*(b - a))
+    for p, got in zip(pts, pk.segment_kernel_integral(pts, a, b, h, R, w_norm)):
+        r2 = np.sum((y - p) ** 2, axis=1)
+        w = np.where(r2 < R * R, w_norm * (np.exp(-r2 / h**2) - math.exp(-9.0)), 0.0)
+        assert got == pytest.approx(np.trapezoid(w, s) * seg, rel=1e-5, abs=1e-6 / h)
+
+
+def test_bodies_on_lattice_lines_are_left_as_they_are():
+    sc = wsph.Scene(name="square", dx=DX, t_end=0.5, still_water=H)
+    sc.tank(0.0, L, 0.0, 0.5)
+    sc.rectangle("b", 0.24, 0.36, 0.09, 0.21)
+    lat = sc.lattice(0.0, L, 0.0, H)
+    np.testing.assert_array_equal(sc.fluid_outside_solids(lat), sc.fluid_outside_solids(lat, pack=False))
+
+
+@pytest.mark.parametrize("kind, angle", [("square", 37.0), ("triangle", 20.0), ("plate", 37.0)])
+def test_packing_next_to_a_turned_body(kind, angle):
+    ref = scene("square", 0.0)
+    lat = ref.lattice(0.0, L, 0.0, H)
+    on_lines = residual(ref.fluid_outside_solids(lat), ref.bodies[0].polygon).max()
+    sc = scene(kind, angle)
+    poly = sc.bodies[0].polygon
+    raw = sc.fluid_outside_solids(lat, pack=False)
+    x = sc.fluid_outside_solids(lat)
+    assert len(x) == len(raw)
+    assert residual(raw, poly).max() > 3 * on_lines  # the cut lattice: far from uniform
+    assert residual(x, poly).max() <= on_lines
+    assert np.all(np.max(poly.signed(x), axis=1) > 0)
+    assert np.min(poly.segment_distance(x)) > 0.35 * DX
+    far = np.min(poly.segment_distance(raw), axis=1) > wsph.Numerics(dx=DX).r_cut + DX
+    np.testing.assert_array_equal(x[far], raw[far])  # only the band next to the faces moves
+
+
+def still_water(pack, t_end):
+    """Max displacement [dx] up to t_end and each face's mean pressure over its second half /
+    hydrostatic - 1."""
+    sc = scene("square", 37.0, t_end)
+    faces = [sc.face_probes("b", f, prefix=f"f{f}") for f in range(4)]
+    sc.set_numerics(c0=10 * math.sqrt(2 * G * H))
+    x = sc.fluid_outside_solids(sc.lattice(0.0, L, 0.0, H), pack=pack)
+    sc.add_fluid(x, depth=H - x[:, 1])
+    sc.set_output(every=t_end, vtk=False, usd=False, figures=0)
+    sc.set_probes(t_end / 10)
+    sim = wsph.Simulation(sc, device="cpu")
+    d0 = sim.fluid()
+    disp = 0.0
+    for t in sorted({0.05, t_end}):
+        sim.run(t_end=t)
+        d = sim.fluid()
+        disp = max(disp, float(np.hypot(d["x"] - d0["x"], d["z"] - d0["z"]).max()) / DX)
+    pr = sim.probes()["pressure"]
+    late = pr["t"] >= 0.5 * t_end
+    z = {p.name: p.z for p in sc.probes}
+    err = [np.mean([pr[n][late].mean() / (1000.0 * G * (H - z[n])) - 1 for n in names]) for names in faces]
+    assert sim.particles_inside_solids() == 0
+    return disp, np.array(err)
+
+
+def test_still_water_beside_a_turned_square():
+    disp, err = still_water(pack=False, t_end=0.05)
+    assert disp > 2.0 and np.abs(err).max() > 0.05  # the cut lattice throws the water off the faces
+    disp, err = still_water(pack=True, t_end=0.5)
+    assert disp < 0.25, disp
+    assert np.abs(err).max() < 0.015, err
