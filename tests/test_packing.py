@@ -9,7 +9,8 @@ next to a face off the lattice").
    (measured: 0.013-0.014 against 0.022 there, 0.07-0.11 before packing), with the particle
    count kept, no point inside a solid and none nearer than 0.35 dx to a face (the wall contact
    acts below dx/4: the packed water never starts in it).
-3. Still water beside the turned square (dx = H/20, contact on, 0.5 s = 2.9 sqrt(H/g)): without the
+3. Still water beside the turned square (tests/cases/turned_body.py: dx = H/20, contact on,
+   0.5 s = 2.9 sqrt(H/g)): without the
    packing the water next to the faces is thrown off (particles move several dx in 0.05 s and
    the faces read tens of per cent off hydrostatic); packed, every face's mean pressure is
    within 1.5 % of rho0 g (H - z) at its probes and no particle moves more than dx/4.
@@ -21,31 +22,14 @@ import pytest
 
 import wsph
 import wsph.packing as pk
+from tests.cases import turned_body as tb
 from wsph.geometry import Polygon
 
-DX, L, H, G = 0.015, 0.6, 0.3, 9.81
+DX, L, H = tb.DX, tb.L, tb.H
 
 
-def turned(kind, angle, dx=DX):
-    """Vertices of a square (side 8 dx), a triangle (circumradius 4 dx) or a plate (8 x 4 dx)
-    centred at mid-depth, turned by ``angle`` degrees."""
-    size = 8 * dx
-    if kind == "square":
-        v = np.array([(-1, -1), (1, -1), (1, 1), (-1, 1)]) * size / 2
-    elif kind == "triangle":
-        v = np.array([(math.cos(t), math.sin(t)) for t in np.radians([-90.0, 30.0, 150.0])]) * size / 2
-    else:
-        v = np.array([(-size / 2, -2 * dx), (size / 2, -2 * dx), (size / 2, 2 * dx), (-size / 2, 2 * dx)])
-    a = math.radians(angle)
-    rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
-    return [tuple(np.array([L / 2, H / 2]) + rot @ p) for p in v]
-
-
-def scene(kind, angle, t_end=0.5):
-    sc = wsph.Scene(name="turned", dx=DX, t_end=t_end, still_water=H)
-    sc.tank(0.0, L, 0.0, 0.5)
-    sc.body("b", turned(kind, angle))
-    return sc
+def scene(kind, angle):
+    return tb.build(kind, angle, fill=False)[0]
 
 
 def residual(x, poly):
@@ -110,13 +94,7 @@ def test_packing_next_to_a_turned_body(kind, angle):
 def still_water(pack, t_end):
     """Max displacement [dx] up to t_end and each face's mean pressure over its second half /
     hydrostatic - 1."""
-    sc = scene("square", 37.0, t_end)
-    faces = [sc.face_probes("b", f, prefix=f"f{f}") for f in range(4)]
-    sc.set_numerics(c0=10 * math.sqrt(2 * G * H))
-    x = sc.fluid_outside_solids(sc.lattice(0.0, L, 0.0, H), pack=pack)
-    sc.add_fluid(x, depth=H - x[:, 1])
-    sc.set_output(every=t_end, vtk=False, usd=False, figures=0)
-    sc.set_probes(t_end / 10)
+    sc, faces = tb.build("square", 37.0, t_end, pack=pack)
     sim = wsph.Simulation(sc, device="cpu")
     d0 = sim.fluid()
     disp = 0.0
@@ -124,12 +102,8 @@ def still_water(pack, t_end):
         sim.run(t_end=t)
         d = sim.fluid()
         disp = max(disp, float(np.hypot(d["x"] - d0["x"], d["z"] - d0["z"]).max()) / DX)
-    pr = sim.probes()["pressure"]
-    late = pr["t"] >= 0.5 * t_end
-    z = {p.name: p.z for p in sc.probes}
-    err = [np.mean([pr[n][late].mean() / (1000.0 * G * (H - z[n])) - 1 for n in names]) for names in faces]
     assert sim.particles_inside_solids() == 0
-    return disp, np.array(err)
+    return disp, tb.hydrostatic_error(sim, sc, faces, 0.5 * t_end)
 
 
 def test_still_water_beside_a_turned_square():

@@ -1,0 +1,57 @@
+"""A body turned by any angle, fixed at mid-depth in still water (the tilted bodies of
+docs/known-issues.md, "Walls at an angle").
+
+Tank 0.6 m long, water H = 0.3 m deep, dx = 15 mm (H/20), c0 = 10 sqrt(2 g H); the body is a
+square (side 8 dx), a triangle (circumradius 4 dx) or a plate (8 x 4 dx) centred at (L/2, H/2)
+and turned by ``angle`` degrees, with probes every dx on each face. Used by tests/test_packing.py
+and ``python -m tools.studies.turned_body``.
+"""
+import math
+
+import numpy as np
+
+import wsph
+
+DX, L, H, G = 0.015, 0.6, 0.3, 9.81
+
+
+def vertices(kind, angle, dx=DX):
+    """Vertices of the square, triangle or plate, centred at mid-depth, turned by ``angle`` [deg]."""
+    size = 8 * dx
+    if kind == "square":
+        v = np.array([(-1, -1), (1, -1), (1, 1), (-1, 1)]) * size / 2
+    elif kind == "triangle":
+        v = np.array([(math.cos(t), math.sin(t)) for t in np.radians([-90.0, 30.0, 150.0])]) * size / 2
+    elif kind == "plate":
+        v = np.array([(-size / 2, -2 * dx), (size / 2, -2 * dx), (size / 2, 2 * dx), (-size / 2, 2 * dx)])
+    else:
+        raise ValueError(f"kind: square, triangle or plate, got {kind!r}")
+    a = math.radians(angle)
+    rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    return [tuple(np.array([L / 2, H / 2]) + rot @ p) for p in v]
+
+
+def build(kind="square", angle=37.0, t_end=0.5, ghosts="auto", pack=True, fill=True, **numerics):
+    """The scene; returns (scene, [probe names of each face]). fill=False leaves out the water
+    (for the packing's own checks); ``numerics``: further ``Scene.set_numerics`` options."""
+    sc = wsph.Scene(name="turned_body", dx=DX, t_end=t_end, still_water=H)
+    sc.tank(0.0, L, 0.0, 0.5)
+    verts = vertices(kind, angle)
+    sc.body("b", verts, ghosts=ghosts)
+    faces = [sc.face_probes("b", f, prefix=f"f{f}") for f in range(len(verts))]
+    sc.set_numerics(c0=10 * math.sqrt(2 * G * H), **numerics)
+    if fill:
+        x = sc.fluid_outside_solids(sc.lattice(0.0, L, 0.0, H), pack=pack)
+        sc.add_fluid(x, depth=H - x[:, 1])
+    sc.set_output(every=t_end, vtk=False, usd=False, figures=0)
+    sc.set_probes(t_end / 10)
+    return sc, faces
+
+
+def hydrostatic_error(sim, sc, faces, t_from):
+    """Each face's mean over its probes of (mean pressure after t_from) / (rho0 g (H - z)) - 1."""
+    pr = sim.probes()["pressure"]
+    late = pr["t"] >= t_from
+    z = {p.name: p.z for p in sc.probes}
+    return np.array([np.mean([pr[n][late].mean() / (1000.0 * G * (H - z[n])) - 1 for n in names])
+                     for names in faces])

@@ -1,0 +1,51 @@
+"""Still water beside a turned body: kinetic energy, largest displacement and face pressures.
+
+    python -m tools.studies.turned_body --kind square --angle 37 [--ghosts classical] [--no-pack]
+        [--t-end 3.5] [--set NAME=VALUE ...]
+
+Prints the kinetic energy [J/m] and the largest particle displacement [dx] at ten equal times,
+each face's mean pressure against hydrostatic over the second half, and the particles inside the
+body (tests/cases/turned_body.py; docs/known-issues.md, "Walls at an angle"). 20 sqrt(H/g) = 3.5 s.
+"""
+import argparse
+import math
+
+import numpy as np
+
+from tests.cases import turned_body as tb
+from tools.studies.corner_jet import literal
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--kind", default="square", choices=("square", "triangle", "plate"))
+    ap.add_argument("--angle", type=float, default=37.0)
+    ap.add_argument("--ghosts", default="auto", choices=("auto", "multi", "classical"))
+    ap.add_argument("--no-pack", action="store_true")
+    ap.add_argument("--t-end", type=float, default=round(20 * math.sqrt(tb.H / tb.G), 2))
+    ap.add_argument("--device", default="cpu")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
+    a = ap.parse_args(argv)
+    import wsph
+
+    numerics = {k: literal(v) for k, v in wsph.parse_sets(a.set).items()}
+    sc, faces = tb.build(a.kind, a.angle, a.t_end, a.ghosts, not a.no_pack, **numerics)
+    sim = wsph.Simulation(sc, device=a.device)
+    d0 = sim.fluid()
+    rows = []
+    for t in np.linspace(a.t_end / 10, a.t_end, 10):
+        sim.run(t_end=float(t))
+        d = sim.fluid()
+        ke = 0.5 * float(np.sum(d["mass"] * (d["u"] ** 2 + d["w"] ** 2)))
+        disp = float(np.hypot(d["x"] - d0["x"], d["z"] - d0["z"]).max()) / tb.DX
+        rows.append((float(t), ke, disp))
+    print(f"{a.kind} turned {a.angle} deg, ghosts {a.ghosts}, pack {not a.no_pack}, {len(d0['x'])} particles")
+    for t, ke, disp in rows:
+        print(f"  t = {t:5.2f} s  KE = {ke:.2e} J/m  max displacement {disp:.2f} dx")
+    for k, e in enumerate(tb.hydrostatic_error(sim, sc, faces, 0.5 * a.t_end)):
+        print(f"  face {k}: mean pressure {100 * e:+.2f} % of hydrostatic")
+    print(f"  inside the body: {sim.particles_inside_solids()}")
+
+
+if __name__ == "__main__":
+    main()
