@@ -22,10 +22,11 @@ demo: $(STAMP)
 # two pytest workers: Warp runs a CPU kernel on one core, CI has two (TEST_WORKERS=0: one process)
 TEST_WORKERS ?= 2
 test: $(STAMP)
-	$(PY) -m pytest -q $(if $(filter 0,$(TEST_WORKERS)),,-n $(TEST_WORKERS))
+	$(PY) -m pytest -q -m "not validate" $(if $(filter 0,$(TEST_WORKERS)),,-n $(TEST_WORKERS))
 
 # full resolution: minutes on a GPU, hours on a CPU (DEVICE=cuda|cpu, default: cuda when present)
 validate: $(STAMP)
+	$(PY) -m pytest -q -m validate $(if $(filter 0,$(TEST_WORKERS)),,-n $(TEST_WORKERS))
 	$(PY) -m tools.validation.drop_convergence --n 20 40 80 --out runs/validation/drop_convergence.json
 	$(PY) -m tools.validation.validate run --size full $(if $(DEVICE),--device $(DEVICE),)
 	$(PY) -m tools.validation.validate report --size full

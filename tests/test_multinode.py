@@ -183,8 +183,10 @@ def test_thin_wall_between_two_reservoirs():
     assert sim.solver.diagnostics()["unserved_ghost_pairs"] == 0
 
 
+@pytest.mark.validate
 def test_classical_at_s_over_8_matches_multinode_at_s_over_4():
-    """The same wall with classical ghosts at dx = s/8 (4x the particles): same pressures and load."""
+    """The same wall with classical ghosts at dx = s/8 (4x the particles): same pressures and load.
+    About 100 s on one core: run by make validate (pytest -m validate), not make test."""
     s = 0.08
     multi, _, _ = run_wall(s / 4, s, "multi", 1.0)
     classical, _, _ = run_wall(s / 8, s, "classical", 1.0)

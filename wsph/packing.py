@@ -75,7 +75,8 @@ def boundary_term(x, segments, h, r_cut, w_norm):
     of n_out int W dS, for points x (N, 2); [1/m]."""
     out = np.zeros((len(x), 2))
     for a, b, n in segments:
-        near = np.hypot(*(np.clip(x, np.minimum(a, b) - r_cut, np.maximum(a, b) + r_cut) - x).T) == 0.0
+        lo, hi = np.minimum(a, b) - r_cut, np.maximum(a, b) + r_cut
+        near = (x[:, 0] >= lo[0]) & (x[:, 0] <= hi[0]) & (x[:, 1] >= lo[1]) & (x[:, 1] <= hi[1])
         if near.any():
             out[near] += segment_kernel_integral(x[near], a, b, h, r_cut, w_norm)[:, None] * n[None]
     return out
@@ -207,8 +208,8 @@ def pack_near_faces(x, region: Polygon, solids, dx, h, r_cut, band_width=None, b
         r = x[J] - xi[I]  # r_ji
         r2 = np.sum(r * r, axis=1)
         f = np.where(r2 < r_cut * r_cut, 2.0 * w_norm / h**2 * np.exp(-r2 / h**2), 0.0)
-        F = np.zeros((len(idx), 2))
-        np.add.at(F, I, vol * f[:, None] * r)
+        fr = vol * f[:, None] * r
+        F = np.c_[np.bincount(I, fr[:, 0], len(idx)), np.bincount(I, fr[:, 1], len(idx))]
         F += boundary_term(xi, segs, h, r_cut, w_norm)
         F += face_barrier(xi, solids, dx, h)
         dxi = -beta * h * h * F
