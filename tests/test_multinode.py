@@ -154,6 +154,7 @@ def run_wall(dx, s, ghosts, t_end):
     return sim, left0, x0
 
 
+@pytest.mark.validate  # long: make validate runs it (pytest -m validate), make test does not
 def test_thin_wall_between_two_reservoirs():
     """Wall s = 4 dx on the bed, water 0.30 m left and 0.20 m right, multi-node ghosts.
 
@@ -233,6 +234,7 @@ def test_submerged_thin_plate_hydrostatic():
     assert sim.particles_inside_solids() == 0
 
 
+@pytest.mark.validate  # long: make validate runs it (pytest -m validate), make test does not
 def test_thick_body_multi_and_classical_agree():
     """A body thicker than 2R: multi-node and classical ghosts give the same loads and pressures."""
     dx = 0.02

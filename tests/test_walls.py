@@ -130,7 +130,8 @@ def row_drift(z0, z, x, dx, L=0.5):
     return np.array([np.mean((z - z0)[interior & (np.round(z0 / dx - 0.5) == r)]) for r in rows]) / dx
 
 
-@pytest.mark.parametrize("diffusion", ["hybrid", "delta", "mc"])
+# mc (the drift it shows) is long: make validate runs it (pytest -m validate), make test does not
+@pytest.mark.parametrize("diffusion", ["hybrid", "delta", pytest.param("mc", marks=pytest.mark.validate)])
 def test_still_tank_hydrostatic(diffusion):
     """After 20 sqrt(H/g) the bottom probe is within 1 % of rho0 g H and the water stays at rest.
 
@@ -241,6 +242,7 @@ def test_probes_out_of_the_water_read_dry_not_suction():
     assert p["side_mid"] == pytest.approx(rg * 0.5 * H, rel=0.05)
 
 
+@pytest.mark.validate  # long: make validate runs it (pytest -m validate), make test does not
 def test_dam_break_front_against_martin_moyce():
     """Surge front within 5 % in T of Martin & Moyce Table 2 for Z >= 1.44 after one time shift."""
     import importlib.util
