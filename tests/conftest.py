@@ -8,3 +8,10 @@ import os
 if os.environ.get("PYTEST_XDIST_WORKER") and "WARP_CACHE_PATH" not in os.environ:
     os.environ["WARP_CACHE_PATH"] = os.path.join(os.path.expanduser("~"), ".cache", "warp-tests",
                                                  os.environ["PYTEST_XDIST_WORKER"])
+
+
+def pytest_collection_modifyitems(items):
+    """The tests marked ``slow`` first (a stable sort, the same on every worker): pytest-xdist hands
+    out tests in collection order, and the longest one (the breakwater's CI case, about 6 minutes
+    on a core) started late would hold ``make test`` past its time while the other worker idles."""
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)

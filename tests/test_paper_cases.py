@@ -34,6 +34,7 @@ def test_horizontal_deck_paddle_start_is_gentle():
     np.testing.assert_allclose(x[:, 0], a1 * np.sin(w * t[late]), atol=1e-12)  # no phase lag after the ramp
 
 
+@pytest.mark.slow
 def test_perforated_breakwater_ci_size():
     """dx = 0.02 m with a 0.08 m (4 dx) front wall and 0.08 m openings, 0.6 m chamber, H = 0.06 m, T = 1.15 s.
 
@@ -74,6 +75,7 @@ def test_perforated_breakwater_ci_size():
     assert np.nanmax(np.abs(loads["front_0.Fx"])) > 0
 
 
+@pytest.mark.slow
 def test_horizontal_deck_ci_size():
     """dx = 0.02 m with the deck 4 dx thick, its bottom 2 cm above the still water, a gentler stroke
     (S0/2 = 5 cm, one-period ramp) in 0.3 m of water in a 2 m flume (a third of the paper flume's
