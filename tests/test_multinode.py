@@ -203,6 +203,7 @@ def test_classical_at_s_over_8_matches_multinode_at_s_over_4():
         assert res[0][k] == pytest.approx(res[1][k], rel=0.015)
 
 
+@pytest.mark.validate  # long: make validate runs it (pytest -m validate), make test does not
 def test_submerged_thin_plate_hydrostatic():
     """A plate 4 dx thick at mid-depth: upper and lower face pressures hydrostatic within 1 %."""
     dx = 0.02

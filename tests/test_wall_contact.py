@@ -129,7 +129,8 @@ def leaning_plate_entries(angle, t_end, **numerics):
     return most, first, banned
 
 
-@pytest.mark.parametrize("angle", [30.0, -60.0])
+# -60 degrees is long: make validate runs it (pytest -m validate), make test does not
+@pytest.mark.parametrize("angle", [30.0, pytest.param(-60.0, marks=pytest.mark.validate)])
 def test_plate_leaning_on_the_bed_holds(angle):
     """With the contact no particle gets into the plate's foot or out through the bed over 0.2 s
     (30 degrees towards the shallow side, 60 towards the deep side: the acute corner under the
