@@ -85,6 +85,7 @@ def test_bad_start_is_an_input_error(bad):
         PistonSine(stroke=0.1, period=1.0, **bad)
 
 
+@pytest.mark.validate  # long: make validate runs it (pytest -m validate), make test does not
 def test_crests_of_a_start_from_rest_come_a_quarter_period_later():
     """Short flume (h = 0.3 m, T = 1 s, H = 0.03 m, dx = 0.03 m, L = 1.5 m), both starts with the
     same one-period ramp: the phase of the first harmonic over the period [2, 3] s at gauges h and
