@@ -35,25 +35,16 @@ def scene(kind, angle):
 def residual(x, poly):
     """|F_i| h of the points within R of the body (``wsph.packing``'s residual)."""
     num = wsph.Numerics(dx=DX)
-    h, R = num.h, num.r_cut
-    w_norm = 1.0 / (math.pi * h * h * (1.0 - (1.0 + (R / h) ** 2) * math.exp(-(R / h) ** 2)))
     region = Polygon(np.array([(0.0, 0.0), (L, 0.0), (L, H), (0.0, H)]))
-    band = np.flatnonzero(np.min(poly.segment_distance(x), axis=1) < R)
-    i, j = pk._neighbour_pairs(x[band], x, R)
-    keep = band[i] != j
-    i, j = i[keep], j[keep]
-    r = x[j] - x[band][i]
-    f = 2 * w_norm / h**2 * np.exp(-np.sum(r * r, axis=1) / h**2)
-    F = np.zeros((len(band), 2))
-    np.add.at(F, i, DX * DX * f[:, None] * r)
-    F += pk.boundary_term(x[band], pk.region_segments(region, [poly]), h, R, w_norm)
-    return np.hypot(*F.T) * h
+    band = np.flatnonzero(np.min(poly.segment_distance(x), axis=1) < num.r_cut)
+    i, j = pk.band_pairs(x, band, num.r_cut)
+    F = pk.shepard_gradient(x, band, i, j, pk.region_segments(region, [poly]), DX, num.h, num.r_cut, num.w_norm)
+    return np.hypot(*F.T) * num.h
 
 
 def test_segment_integral_matches_quadrature():
     num = wsph.Numerics(dx=DX)
-    h, R = num.h, num.r_cut
-    w_norm = 1.0 / (math.pi * h * h * (1.0 - 10.0 * math.exp(-9.0)))
+    h, R, w_norm = num.h, num.r_cut, num.w_norm
     a, b = np.array([0.1, 0.2]), np.array([0.13, 0.23])
     pts = np.array([[0.11, 0.2], [0.12, 0.24], [0.1, 0.2], [0.16, 0.2], [0.2, 0.3]])
     s = np.linspace(0.0, 1.0, 20001)

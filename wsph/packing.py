@@ -174,49 +174,58 @@ def _neighbour_pairs(xb, xa, radius):
     return I[keep], J[keep]
 
 
-def pack_near_faces(x, region: Polygon, solids, dx, h, r_cut, band_width=None, beta=BETA, max_step=MAX_STEP,
+def shepard_gradient(x, idx, I, J, segments, dx, h, r_cut, w_norm):
+    """F_i (the module's residual, [1/m]) of the points x[idx], from their neighbour pairs
+    (I into idx, J into x, i != j): sum_j V_j grad_i W_ij with V = dx^2, plus the boundary integral
+    of the filled outside (``boundary_term``)."""
+    xi = x[idx]
+    r = x[J] - xi[I]  # r_ji
+    r2 = np.sum(r * r, axis=1)
+    f = np.where(r2 < r_cut * r_cut, 2.0 * w_norm / h**2 * np.exp(-r2 / h**2), 0.0)
+    fr = dx * dx * f[:, None] * r
+    F = np.c_[np.bincount(I, fr[:, 0], len(idx)), np.bincount(I, fr[:, 1], len(idx))]
+    return F + boundary_term(xi, segments, h, r_cut, w_norm)
+
+
+def band_pairs(x, idx, radius):
+    """Neighbour pairs (I into idx, J into x) of the points x[idx] closer than radius, self excluded."""
+    I, J = _neighbour_pairs(x[idx], x, radius)
+    keep = idx[I] != J
+    return I[keep], J[keep]
+
+
+def pack_near_faces(x, region: Polygon, solids, dx, h, r_cut, w_norm, beta=BETA, max_step=MAX_STEP,
                     tolerance=TOLERANCE, max_iterations=MAX_ITERATIONS):
-    """Relax the points of x (N, 2) that lie within ``band_width`` (default R + dx) of a solid
-    face that is not a lattice line, in the region F = ``region`` (convex, the block's cells)
-    minus ``solids`` (Polygons); the others stay. Returns (x packed, number of iterations,
-    largest last step [dx])."""
+    """Relax the points of x (N, 2) that lie within R + dx of a solid face that is not a lattice
+    line, in the region F = ``region`` (convex, the block's cells) minus ``solids`` (Polygons);
+    the others stay. ``w_norm``: the kernel's normalisation (``Numerics.w_norm``). Returns
+    (x packed, number of iterations, largest last step [dx])."""
     x = np.array(x, dtype=np.float64).reshape(-1, 2)
     faces = off_lattice_faces(solids, dx)
     if not faces or len(x) == 0:
         return x, 0, 0.0
     band = np.zeros(len(x), bool)
     for a, b in faces:
-        band |= _segment_distance(x, a, b) < (band_width or r_cut + dx)
+        band |= _segment_distance(x, a, b) < r_cut + dx
     idx = np.flatnonzero(band)
     if len(idx) == 0:
         return x, 0, 0.0
     segs = region_segments(region, solids)
-    w_norm = 1.0 / (math.pi * h * h * (1.0 - (1.0 + (r_cut / h) ** 2) * math.exp(-(r_cut / h) ** 2)))
-    vol = dx * dx
     skin = dx
     ref = x[idx].copy()
     I = J = None
     step = 0.0
     it = 0
+    lim = max_step * dx
     for it in range(1, max_iterations + 1):
         if I is None or np.max(np.hypot(*(x[idx] - ref).T)) > 0.5 * skin:
             ref = x[idx].copy()
-            I, J = _neighbour_pairs(x[idx], x, r_cut + skin)
-            keep = idx[I] != J
-            I, J = I[keep], J[keep]
-        xi = x[idx]
-        r = x[J] - xi[I]  # r_ji
-        r2 = np.sum(r * r, axis=1)
-        f = np.where(r2 < r_cut * r_cut, 2.0 * w_norm / h**2 * np.exp(-r2 / h**2), 0.0)
-        fr = vol * f[:, None] * r
-        F = np.c_[np.bincount(I, fr[:, 0], len(idx)), np.bincount(I, fr[:, 1], len(idx))]
-        F += boundary_term(xi, segs, h, r_cut, w_norm)
-        F += face_barrier(xi, solids, dx, h)
+            I, J = band_pairs(x, idx, r_cut + skin)
+        F = shepard_gradient(x, idx, I, J, segs, dx, h, r_cut, w_norm) + face_barrier(x[idx], solids, dx, h)
         dxi = -beta * h * h * F
         mag = np.hypot(*dxi.T)
-        lim = max_step * dx
         dxi *= np.minimum(1.0, lim / np.maximum(mag, 1e-300))[:, None]
-        x[idx] = xi + dxi
+        x[idx] += dxi
         step = float(np.max(np.minimum(mag, lim))) / dx
         if step < tolerance:
             break

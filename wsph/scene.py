@@ -506,7 +506,8 @@ class Scene:
         half = 0.5 * self.dx
         (x0, z0), (x1, z1) = block.min(axis=0) - half, block.max(axis=0) + half
         region = Polygon(np.array([(x0, z0), (x1, z0), (x1, z1), (x0, z1)]))
-        packed, _, _ = pack_near_faces(x, region, [b.polygon for b in self.bodies], self.dx, num.h, num.r_cut)
+        packed, _, _ = pack_near_faces(x, region, [b.polygon for b in self.bodies], self.dx, num.h, num.r_cut,
+                                     num.w_norm)
         return packed
 
 
