@@ -34,16 +34,8 @@ def test_horizontal_deck_paddle_start_is_gentle():
     np.testing.assert_allclose(x[:, 0], a1 * np.sin(w * t[late]), atol=1e-12)  # no phase lag after the ramp
 
 
-@pytest.mark.slow
-def test_perforated_breakwater_ci_size():
-    """dx = 0.02 m with a 0.08 m (4 dx) front wall and 0.08 m openings, 0.6 m chamber, H = 0.06 m, T = 1.15 s.
-
-    c0 = 10 sqrt(2 g (h + H)) = 31 m/s: at this coarse dx the jets through the openings leave the
-    5 % density band with the default 20 m/s.
-    """
-    sc = wsph.load_scene(os.path.join(SCENES, "perforated_breakwater.py"), s=0.08, dx=0.02, L=3.0, B=0.6,
-                         d2=0.08, openings="0.16,0.34", t_end=3.5, ramp_periods=1.0, output_every=0.5, c0=31.0, H=0.06,
-                         probe_every=0.01, density_band=0.05)  # the solver's strict band, not the paper run's
+def _breakwater_first_waves(sc, n_outputs, t_after):
+    """Run a coarse breakwater scene on the CPU and check what its first waves do at the slotted wall."""
     sim = Simulation(sc, device="cpu")
     assert all(b.mode == "multi" for b in sim.solver.solids.blocks[2:])
     records = []
@@ -53,7 +45,7 @@ def test_perforated_breakwater_ci_size():
     front = pr["gauges"]["front"]
     # the waves have reached the wall: at 3 dx per wave height the crest is damped on the way (the
     # full-resolution run has H / dx = 22), so only a quarter of H is asked for here
-    assert np.nanmax(front[t > 2.0]) > 0.25 * 0.06
+    assert np.nanmax(front[t > t_after]) > 0.25 * 0.06
     sea = {k: v for k, v in pr["pressure"].items() if k.startswith("front_sea_")}
     z = np.array([sc.probes[[p.name for p in sc.probes].index(k)].z for k in sea])
     vals = np.array(list(sea.values()))  # (probes, times)
@@ -69,10 +61,38 @@ def test_perforated_breakwater_ci_size():
     # no particle inside a solid at any output (docs/design.md, "Ghosts": the contact). With the
     # paper's wall (wall_contact=False) the jets through the 4-dx openings let single particles
     # graze the slotted wall's corners here (0.06-0.22 dx deep, 1-3 particles by t = 3.5 s)
-    assert len(records) == 8 and [r["particles_inside_solids"] for r in records] == [0] * 8
+    assert len(records) == n_outputs and [r["particles_inside_solids"] for r in records] == [0] * n_outputs
     assert sim.particles_inside_solids() == 0
     loads = pr["loads"]
     assert np.nanmax(np.abs(loads["front_0.Fx"])) > 0
+
+
+@pytest.mark.slow
+def test_perforated_breakwater_ci_size():
+    """dx = 0.02 m with a 0.08 m (4 dx) front wall, one 0.08 m opening above a 0.08 m piece on the bed, a 0.3 m
+    chamber in 0.24 m of water, H = 0.06 m (3 dx), T = 0.8 s after a half-period ramp: the first
+    crests reach the slotted wall by 1.8 s (the smallest flume that does within the make-test
+    budget; the 4 m paper-like layout at this dx is the validate test below).
+    c0 = 10 sqrt(2 g (h + H)) = 23.9 m/s (the scene's rule)."""
+    sc = wsph.load_scene(os.path.join(SCENES, "perforated_breakwater.py"), s=0.08, dx=0.02, L=1.6, B=0.3,
+                         depth=0.24, wall_top=0.4, d2=0.08, openings="0.08", t_end=2.0, ramp_periods=0.5, T=0.8,
+                         H=0.06, output_every=0.5, probe_every=0.01,
+                         density_band=0.05)  # the solver's strict band, not the paper run's
+    _breakwater_first_waves(sc, n_outputs=5, t_after=1.0)
+
+
+@pytest.mark.validate
+def test_perforated_breakwater_coarse_paper_layout():
+    """dx = 0.02 m with a 0.08 m (4 dx) front wall and 0.08 m openings, 0.6 m chamber, H = 0.06 m, T = 1.15 s,
+    in the paper's 0.4 m depth over a 3 m flume (about six minutes on a core).
+
+    c0 = 10 sqrt(2 g (h + H)) = 31 m/s: at this coarse dx the jets through the openings leave the
+    5 % density band with the default 20 m/s.
+    """
+    sc = wsph.load_scene(os.path.join(SCENES, "perforated_breakwater.py"), s=0.08, dx=0.02, L=3.0, B=0.6,
+                         d2=0.08, openings="0.16,0.34", t_end=3.5, ramp_periods=1.0, output_every=0.5, c0=31.0, H=0.06,
+                         probe_every=0.01, density_band=0.05)  # the solver's strict band, not the paper run's
+    _breakwater_first_waves(sc, n_outputs=8, t_after=2.0)
 
 
 @pytest.mark.slow
