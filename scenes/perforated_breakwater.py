@@ -26,6 +26,7 @@ Outputs: pressure probes every dx along both faces of the front wall and along t
 """
 import wsph
 from wsph.motion import PistonSine
+from wsph.numerics import impact_density_band, sound_speed_for
 
 
 def wall_pieces(openings, d2, top):
@@ -43,23 +44,28 @@ def wall_pieces(openings, d2, top):
 
 def build(dx=None, s=0.018, depth=0.4, L=4.0, H=0.1, T=1.15, B=0.54, d2=0.04, openings="0.12,0.28,0.44",
           wall_top=0.6, ghosts="auto", second_order=True, ramp_periods=2.0, t_end=10.0, output_every=0.05,
-          probe_every=0.005, diffusion="hybrid", c0=None, density_band=0.15, keep_out=False,
+          probe_every=0.005, diffusion="hybrid", c0=None, density_band=None, keep_out=False,
           wall_contact=True):
     """dx [m] (default s/4), s [m] front-wall thickness, depth [m], L [m] flume length with the chamber,
     H [m], T [s] waves, B [m] chamber width, d2 [m] opening height, openings: lower edges [m],
-    c0 [m/s] sound speed (default 10 sqrt(2 g (depth + H)) = 31 m/s: ten times the speed of water
-    falling from the crest height, which the jets through the openings reach; with 10 sqrt(g depth)
-    = 19.8 m/s a particle by the upper opening left the 5 % density band at t = 5.92 s at dx = s/4
-    on the H100), density_band: the run stops when a particle's |rho/rho0 - 1| exceeds it (0.15:
-    with the solver's 0.05 single particles by the openings' corners stopped the run at 5.0-6.5 s,
-    at rho/rho0 - 1 down to -0.089 (H100 and H200, dx = s/4); with 0.15 it runs the 10 s, its
-    largest deviation at the outputs -0.089, all of them at particles that have entered the
-    front-wall pieces; docs/known-issues.md), keep_out: put particles found inside
-    the front-wall pieces back on their faces after each step (``Numerics.keep_out``, not in the
-    paper; off in the published run), wall_contact: the wall model's contact (``Numerics.wall_contact``;
-    False: the paper's wall, as in the published run)."""
+    c0 [m/s] sound speed, density_band: the run stops when a particle's |rho/rho0 - 1| exceeds it,
+    keep_out: put particles found inside the front-wall pieces back on their faces after each step
+    (``Numerics.keep_out``, not in the paper; off in the published run), wall_contact: the wall
+    model's contact (``Numerics.wall_contact``; False: the paper's wall).
+
+    The jets through the openings and the crest falling on the wall reach about the speed of water
+    falling from the crest's height, U = sqrt(2 g (depth + H)) = 3.13 m/s, so c0 = 10 U = 31.3 m/s
+    (``wsph.numerics.sound_speed_for``; with 10 sqrt(g depth) = 19.8 m/s a particle by the upper
+    opening left the 5 % band at t = 5.92 s at dx = s/4 on the H100) and the band is the impact's,
+    max(0.05, 1.5 U / c0) = 0.15 (``wsph.numerics.impact_density_band``: an impact at U compresses
+    the water by rho0 U / c0). Measured with it at dx = s/4 (H200): largest |rho/rho0 - 1| at the
+    339 outputs 0.0097, max |u| / c0 0.051."""
     dx = dx if dx is not None else s / 4
     motion = PistonSine.for_wave(H, T, depth, second_order=second_order, ramp=ramp_periods * T)
+    jet_speed = (2.0 * 9.81 * (depth + H)) ** 0.5
+    c0 = c0 if c0 else sound_speed_for(jet_speed)
+    if density_band is None:
+        density_band = impact_density_band(jet_speed, c0)
     scene = wsph.Scene(name="perforated_breakwater", dx=dx, t_end=t_end, still_water=depth,
                        density_band=density_band)
     back = 0.5 * motion.stroke + abs(motion.e2) + 8 * dx
@@ -73,7 +79,7 @@ def build(dx=None, s=0.018, depth=0.4, L=4.0, H=0.1, T=1.15, B=0.54, d2=0.04, op
     for k, (z0, z1) in enumerate(wall_pieces(openings, d2, wall_top)):
         scene.rectangle(f"front_{k}", xf, xr, scene.snap(z0), scene.snap(z1), ghosts=ghosts)
         scene.load(f"front_{k}")
-    scene.set_numerics(diffusion=diffusion, c0=c0 if c0 else 10.0 * (2.0 * 9.81 * (depth + H)) ** 0.5,
+    scene.set_numerics(diffusion=diffusion, c0=float(c0),
                        keep_out=bool(keep_out), wall_contact=bool(wall_contact))
     scene.fluid_block(0.0, L, 0.0, depth)
     n = int(round(wall_top / dx))

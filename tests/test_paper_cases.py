@@ -16,22 +16,39 @@ wp.config.quiet = True
 SCENES = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "scenes")
 
 
-def test_horizontal_deck_paddle_start_is_gentle():
-    """The deck's default start-up (ramp 0.5 T) keeps the paddle within the steady motion's
-    speed S0/2 w and within 1.5 x its acceleration S0/2 w^2; the 0.1 T ramp of an earlier default
-    overshot to 1.24 m/s and 19.6 m/s^2 (a particle at the paddle face left the density band at
-    t = 0.25 s on the H100). Checked on the motion table the solver interpolates (T / 2000 steps)."""
-    sc = wsph.load_scene(os.path.join(SCENES, "horizontal_deck.py"), dx=0.02, t_end=3.6)
+@pytest.mark.parametrize("start", ["rest", "sine"])
+def test_horizontal_deck_paddle_start_is_gentle(start):
+    """The deck's start-ups keep the paddle within the steady motion's speed S0/2 w and within
+    1.5 x its acceleration S0/2 w^2. From rest (the default) the paddle follows (S0/2)(1 - cos w t)
+    from t = 0; the ramped sine (ramp 0.5 T) follows S0/2 sin w t exactly after its ramp (the 0.1 T
+    ramp of an earlier default overshot to 1.24 m/s and 19.6 m/s^2, and a particle at the paddle
+    face left the density band at t = 0.25 s on the H100). Checked on the motion table the solver
+    interpolates (T / 2000 steps)."""
+    sc = wsph.load_scene(os.path.join(SCENES, "horizontal_deck.py"), dx=0.02, t_end=3.6, paddle_start=start)
     motion = [b.motion for b in sc.bodies if b.motion is not None][0]
     t = np.arange(0.0, 3.6, motion.period / 2000.0)
     _, v, a = motion.sample(t)
     w = 2 * np.pi / motion.period
     a1 = 0.5 * motion.stroke
+    assert a1 == pytest.approx(0.125)  # S0 = 0.25 m: the stroke that makes the paper's second-order wave
     assert np.abs(v[:, 0]).max() <= a1 * w * 1.001
     assert np.abs(a[:, 0]).max() <= 1.5 * a1 * w * w
     late = t >= motion.ramp
     x, _, _ = motion.sample(t[late])
-    np.testing.assert_allclose(x[:, 0], a1 * np.sin(w * t[late]), atol=1e-12)  # no phase lag after the ramp
+    law = a1 * (1 - np.cos(w * t[late])) if start == "rest" else a1 * np.sin(w * t[late])
+    np.testing.assert_allclose(x[:, 0], law, atol=1e-12)  # no phase lag after the ramp
+
+
+def test_paper_scenes_set_c0_and_band_from_the_speeds_they_state():
+    """c0 = 10 U and the density band max(0.05, 1.5 U / c0) from the speed each paper scene
+    expects (the deck's slams, 8 m/s; the breakwater's jets, sqrt(2 g (h + H)))."""
+    deck = wsph.load_scene(os.path.join(SCENES, "horizontal_deck.py"), dx=0.02)
+    assert deck.numerics().c0 == pytest.approx(80.0) and deck.density_band == pytest.approx(0.15)
+    bw = wsph.load_scene(os.path.join(SCENES, "perforated_breakwater.py"), dx=0.02)
+    u = (2 * 9.81 * (0.4 + 0.1)) ** 0.5
+    assert bw.numerics().c0 == pytest.approx(10 * u) and bw.density_band == pytest.approx(0.15)
+    calm = wsph.load_scene(os.path.join(SCENES, "horizontal_deck.py"), dx=0.02, slam_speed=0.0)
+    assert calm.numerics().c0 == pytest.approx(10 * (9.81 * 0.65) ** 0.5) and calm.density_band == 0.05
 
 
 def _breakwater_first_waves(sc, n_outputs, t_after):
@@ -103,8 +120,9 @@ def test_horizontal_deck_ci_size():
     reach and load the deck. (At this dx the paper's 0.25 m stroke drives water through the 4-dx
     deck: the full case needs dx = H_d/4 on a GPU.)"""
     sc = wsph.load_scene(os.path.join(SCENES, "horizontal_deck.py"), dx=0.02, depth=0.3, deck_thickness=0.08,
-                         L=2.0, deck_x=1.0, deck_top_above_swl=0.1, stroke_half=0.05, ramp_periods=1.0, t_end=2.6,
-                         output_every=0.4, probe_every=0.01, density_band=0.05)  # strict: no slam here
+                         L=2.0, deck_x=1.0, deck_top_above_swl=0.1, stroke_half=0.05, paddle_start="sine",
+                         ramp_periods=1.0, t_end=2.6, output_every=0.4, probe_every=0.01,
+                         slam_speed=0.0, density_band=0.05)  # strict: no slam here, c0 = 10 sqrt(g h)
     sim = Simulation(sc, device="cpu")
     assert sim.solver.solids.blocks[-1].mode == "multi"
     sim.run()

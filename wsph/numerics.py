@@ -17,6 +17,29 @@ from .errors import InputError
 DIFFUSION_FORMS = ("none", "mc", "delta", "hybrid")
 
 
+SOLVER_DENSITY_BAND = 0.05  # |rho/rho0 - 1| beyond which a run stops, for flows without impacts
+IMPACT_BAND_MARGIN = 1.5    # the band over the water-hammer compression U / c0 of an impact at U
+
+
+def sound_speed_for(speed: float) -> float:
+    """c0 = 10 U [m/s] for a flow whose largest speed is U [m/s]: the Mach number stays at 0.1, so
+    the density varies by about M^2 / 2 = 0.5 % of rho0 in the bulk, within the paper's 1 % (its
+    Sec. 2: "c0 is chosen in order the density variations remain lower than 1 % rho0")."""
+    if not (math.isfinite(speed) and speed > 0):
+        raise InputError(f"numerics: a sound speed needs a flow speed > 0, got {speed}")
+    return 10.0 * speed
+
+
+def impact_density_band(speed: float, c0: float) -> float:
+    """The density band for water that hits a structure at ``speed`` U [m/s]: an impact compresses
+    the water by rho0 U / c0 for a moment (the water hammer p = rho0 c0 U with p = c0^2 (rho - rho0),
+    Eq. (1)'s state equation), whatever the solver, so a run that is right must be let through
+    IMPACT_BAND_MARGIN U / c0; never narrower than the solver's SOLVER_DENSITY_BAND."""
+    if not (math.isfinite(c0) and c0 > 0 and math.isfinite(speed) and speed >= 0):
+        raise InputError(f"numerics: impact band needs c0 > 0 and U >= 0, got c0 = {c0}, U = {speed}")
+    return max(SOLVER_DENSITY_BAND, IMPACT_BAND_MARGIN * speed / c0)
+
+
 def kernel_tail(radius_over_h: float, order: int) -> tuple:
     """Coefficients (t0, t1, t2, t3) of the polynomial P(s) = t0 + t1 s + t2 s^2 + t3 s^3,
     s = (r/h)^2, that the kernel subtracts from exp(-s): P is the Taylor polynomial of exp(-s)
@@ -169,7 +192,7 @@ class Numerics:
         ref = max(math.sqrt(self.gravity * max(depth, 0.0)), u_max)
         if ref <= 0:
             raise InputError("numerics: c0 cannot be derived (no depth, no gravity, no speed): give c0")
-        return dataclasses.replace(self, c0=10.0 * ref)
+        return dataclasses.replace(self, c0=sound_speed_for(ref))
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

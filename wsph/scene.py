@@ -24,7 +24,7 @@ from .bodies import SLIP, BodySpec, ContainerSpec, Layout, check_solids
 from .errors import InputError
 from .geometry import Polygon, lattice_in_box
 from .limits import time_count
-from .numerics import Numerics
+from .numerics import SOLVER_DENSITY_BAND, Numerics
 from .packing import off_lattice_faces, pack_near_faces
 
 
@@ -137,7 +137,7 @@ class Scene:
     domain: tuple | None = None
     still_water: float | None = None
     expected_speed: float = 0.0
-    density_band: float = 0.05
+    density_band: float = SOLVER_DENSITY_BAND
     checkpoint_every_sim: float | None = None
     checkpoint_every_wall: float = 600.0
     output: OutputSchedule = field(default_factory=OutputSchedule)

@@ -10,7 +10,7 @@
     # a coarse look on the CPU (about a minute each on 2 cores)
     python -m tools.validation.paper_cases run --case deck --device cpu --out /tmp/deck --t-end 3.3 \
         --set dx=0.03 --set deck_thickness=0.12 --set L=3.0 --set deck_x=1.0 --set stroke_half=0.05 \
-        --set deck_top_above_swl=0.15 --set ramp_periods=1.0 --set probe_every=0.01
+        --set deck_top_above_swl=0.15 --set paddle_start=sine --set ramp_periods=1.0 --set slam_speed=0 --set probe_every=0.01
     python -m tools.validation.paper_cases run --case breakwater --device cpu --out /tmp/bw --set dx=0.02 --set s=0.08 \
         --set L=1.6 --set B=0.4 --set d2=0.08 --set openings=0.16,0.34 --set H=0.06 --set T=0.9 \
         --set ramp_periods=1.0 --set c0=31 --set probe_every=0.01 --snap-every 0.02
