@@ -26,21 +26,23 @@ def pressure_at_points(
     prm: FluidParams,
     min_neighbours: int,
     min_det_ratio: float,
-    min_wet_weight: float,
+    min_wet_weight: wp.array(dtype=float),
     p_out: wp.array(dtype=float),
     mode_out: wp.array(dtype=wp.int32),
 ):
     """p at each point by first-order MLS (Gaussian, radius 3h; paper, perforated-breakwater
     section), from fluid of (sector_body, sector) only; points move with ``body``.
 
-    A point whose Shepard sum sum W V_j is below ``min_wet_weight`` is dry (p = 0, MODE_DRY):
-    out of the water, MLS would extrapolate the hydrostatic field into suction. On a wetted
-    face the sum is about 1/2 (half the kernel), at a wetted corner about 1/4."""
+    A point whose Shepard sum sum W V_j is below its ``min_wet_weight`` is dry (p = 0, MODE_DRY):
+    out of the water, MLS would extrapolate the hydrostatic field into suction. The threshold is
+    per point, a share of the sum the point gets in water at rest that fills its region
+    (``wsph.measure.Measurements.MIN_WET_SHARE``): about 1/2 on a wetted face, theta / 2 pi in a
+    corner of angle theta."""
     k = wp.tid()
     xp = ref[k] + solids.offset[body[k]]
     res = mls_solve(mls_sums(xp, cells, x, u, rho, mass, sector_body[k], sector[k], solids, prm, 0, 1),
                     min_neighbours, min_det_ratio)
-    if res.weight < min_wet_weight:
+    if res.weight < min_wet_weight[k]:
         p_out[k] = 0.0
         mode_out[k] = MODE_DRY
     else:

@@ -90,6 +90,11 @@ def test_sector_assignment_on_both_sides_of_a_bisector():
 
 
 def test_rotated_plate_nodes_are_mirror_images_across_its_faces():
+    """A static plate turned 30 degrees takes its ghosts on the fluid's lattice: every site inside
+    it or less than dx/4 outside its faces (its skin), so that water and ghosts fill one lattice.
+    Sites inside, along its middle, have a node across each long face; skin sites one, across
+    their own face (the other face's water is more than R away); each node is the mirror image
+    across its face and lies in that face's sector."""
     dx = 0.01
     ang = math.radians(30.0)
     e1, e2 = np.array([math.cos(ang), math.sin(ang)]), np.array([-math.sin(ang), math.cos(ang)])
@@ -101,7 +106,12 @@ def test_rotated_plate_nodes_are_mirror_images_across_its_faces():
     poly = plate.polygon
     count = np.sum(blk.sector >= 0, axis=1)
     s_along = (blk.ref - o) @ e1
-    assert np.all(count[(s_along > 4 * dx) & (s_along < 0.3 - 4 * dx)] == 2)
+    middle = (s_along > 4 * dx) & (s_along < 0.3 - 4 * dx)
+    depth = np.max(poly.signed(blk.ref), axis=1)
+    inside, skin = depth < 0, (depth >= 0) & (depth < 0.25 * dx)
+    assert np.all(inside | skin)
+    assert np.all(count[middle & inside] == 2) and np.all(count[middle & skin] == 1)
+    assert skin.sum() > 0.1 * len(blk.ref)  # a turned face passes within dx/4 of many sites
     for g in range(len(blk.ref)):
         for k in range(4):
             f = blk.sector[g, k]
@@ -111,10 +121,14 @@ def test_rotated_plate_nodes_are_mirror_images_across_its_faces():
             p = blk.ref[g]
             assert blk.node[g, k] == pytest.approx(p - 2 * ((p - a) @ n) * n, abs=1e-12)
             assert int(np.argmax(poly.signed(blk.node[g, k])[0])) == f  # the node lies in its sector
-    # ghosts fill the plate on its own rotated lattice, dx apart
-    d = np.linalg.norm(blk.ref[:, None] - blk.ref[None], axis=2)
-    np.fill_diagonal(d, 1.0)
-    assert d.min() == pytest.approx(dx, rel=1e-9)
+    # the ghosts are the fluid lattice's sites (origin 0), each once, and all the sites in the skin
+    ij = blk.ref / dx - 0.5
+    np.testing.assert_allclose(ij, np.round(ij), atol=1e-9)
+    assert len(np.unique(np.round(ij).astype(int), axis=0)) == len(blk.ref)
+    from wsph.geometry import lattice_in_box
+
+    sites = lattice_in_box(poly.vertices.min(0) - dx, poly.vertices.max(0) + dx, dx)
+    assert np.sum(np.max(poly.signed(sites), axis=1) < 0.25 * dx) == len(blk.ref)
 
 
 def test_junction_bed_ghosts_under_a_wall_take_the_corner_images():
@@ -132,6 +146,44 @@ def test_junction_bed_ghosts_under_a_wall_take_the_corner_images():
         assert set(slots) == {1, 3}  # right and left faces of the wall
         assert slots[3] == pytest.approx(2 * np.array([0.48, 0.0]) - p)
         assert slots[1] == pytest.approx(2 * np.array([0.52, 0.0]) - p)
+
+
+@pytest.mark.parametrize("angle", [30.0, -60.0])
+def test_junction_images_fold_into_an_acute_corner(angle):
+    """A plate leaning on the bed makes an acute fluid corner (60 or 30 degrees): every ghost of the
+    bed and of the plate within 2.5 dx of the corner's tip that the corner's water meets has a node for
+    that water's sector, inside it, as far from the tip as the ghost (the folded images are
+    reflections). The point reflection through the tip put the images of the ghosts under the tip
+    inside the plate, so those ghosts served only the other side and the corner's water met a hole
+    in its support (40 unserved pairs at 30 degrees, dx = 10 mm)."""
+    from tests.cases import leaning_plate
+    from wsph.ghosts import container_ghosts
+    from wsph.kernels.bodies import ANY_SECTOR
+
+    sc = leaning_plate.build(angle=angle, t_end=0.01)
+    dx = sc.dx
+    body = sc.bodies[0]
+    lay = Layout(sc.container, [body], dx, 4 * dx)
+    poly = body.polygon
+    tip_face = 1 if angle > 0 else 3  # the face looking down
+    tip = poly.a[tip_face] if angle > 0 else poly.b[tip_face]
+    blocks = [container_ghosts(lay, (0.0, 0.0)), body_ghosts(lay, 0, body)]
+    checked = 0
+    for blk in blocks:
+        for g in np.flatnonzero(np.linalg.norm(blk.ref - tip, axis=1) < 2.5 * dx):
+            p = blk.ref[g]
+            slots = [k for k in range(4) if blk.sector[g, k] in (tip_face, ANY_SECTOR)]
+            assert len(slots) == 1, f"ghost at {p} serves no node to the corner's sector"
+            q = blk.node[g, slots[0]]
+            # in the water, or (a skin site's node, across its own face) less than dx/4 behind it
+            assert lay.in_fluid(q)[0] or poly.signed(q)[0].max() > -0.25 * dx
+            if blk.sector[g, slots[0]] == tip_face:
+                assert int(np.argmax(poly.signed(q)[0])) == tip_face
+            assert np.linalg.norm(q - tip) == pytest.approx(np.linalg.norm(p - tip), rel=1e-9)
+            checked += 1
+    assert checked >= 10
+    sim = Simulation(sc, device="cpu", use_graph=False)
+    assert sim.solver.diagnostics()["unserved_ghost_pairs"] == 0
 
 
 def test_classical_refused_on_a_thin_wall_before_any_step(tmp_path):

@@ -61,7 +61,7 @@ def test_bodies_on_lattice_lines_are_left_as_they_are():
     sc.tank(0.0, L, 0.0, 0.5)
     sc.rectangle("b", 0.24, 0.36, 0.09, 0.21)
     lat = sc.lattice(0.0, L, 0.0, H)
-    np.testing.assert_array_equal(sc.fluid_outside_solids(lat), sc.fluid_outside_solids(lat, pack=False))
+    np.testing.assert_array_equal(sc.fluid_outside_solids(lat), sc.fluid_outside_solids(lat, pack=True))
 
 
 @pytest.mark.parametrize("kind, angle", [("square", 37.0), ("triangle", 20.0), ("plate", 37.0)])
@@ -71,8 +71,8 @@ def test_packing_next_to_a_turned_body(kind, angle):
     on_lines = residual(ref.fluid_outside_solids(lat), ref.bodies[0].polygon).max()
     sc = scene(kind, angle)
     poly = sc.bodies[0].polygon
-    raw = sc.fluid_outside_solids(lat, pack=False)
-    x = sc.fluid_outside_solids(lat)
+    raw = sc.fluid_outside_solids(lat)
+    x = sc.fluid_outside_solids(lat, pack=True)
     assert len(x) == len(raw)
     assert residual(raw, poly).max() > 3 * on_lines  # the cut lattice: far from uniform
     assert residual(x, poly).max() <= on_lines

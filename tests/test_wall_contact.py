@@ -132,19 +132,18 @@ def leaning_plate_entries(angle, t_end, **numerics):
 # -60 degrees is long: make validate runs it (pytest -m validate), make test does not
 @pytest.mark.parametrize("angle", [30.0, pytest.param(-60.0, marks=pytest.mark.validate)])
 def test_plate_leaning_on_the_bed_holds(angle):
-    """With the contact no particle gets into the plate's foot or out through the bed over 0.2 s
-    (30 degrees towards the shallow side, 60 towards the deep side: the acute corner under the
-    overhang on either side), and every 20 ms check is within the density band. The paper's wall
-    at 30 degrees lets the acute corner's water into the foot and out through the bed within 0.04 s
-    (measured: 3.69 dx deep at 0.06 s, then out of the band).
+    """With the contact and with the paper's wall (``wall_contact=False``) no particle gets into the
+    plate's foot or out through the bed over 0.2 s (30 degrees towards the shallow side, 60 towards
+    the deep side: the acute corner under the overhang on either side), and every 20 ms check is
+    within the density band. Before the junction images were folded into the corner (docs/design.md,
+    "Junctions with the container") the ghosts under the corner's tip served only the other side,
+    and with the paper's wall the acute corner's water was drawn into the foot and out through the
+    bed within 0.04 s at 30 degrees (3.69 dx deep at 0.06 s, then out of the band).
 
-    Not checked here: the first 16 ms, when the lattice cut by the tilted faces sends an acoustic
-    transient (|rho/rho0 - 1| up to 0.13 at 30 degrees, 0.18 at -60, then below 0.04 from 20 ms
-    on; docs/known-issues.md, "Walls at an angle")."""
+    Not checked here: the first 20 ms, when the lattice cut by the tilted faces sends an acoustic
+    transient (docs/known-issues.md, "Walls at an angle")."""
     assert leaning_plate_entries(angle, 0.2) == (0, None, None)
-    if angle == 30.0:
-        most, first, _ = leaning_plate_entries(angle, 0.1, wall_contact=False)
-        assert most > 0 and first <= 0.06
+    assert leaning_plate_entries(angle, 0.2, wall_contact=False) == (0, None, None)
 
 
 def test_a_particle_through_a_container_wall_is_an_error_with_its_id_and_place():

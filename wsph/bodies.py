@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
-from .geometry import Polygon, common_area, line_intersection, segment_inside
+from .geometry import Polygon, common_area, lattice_in_box, line_intersection, segment_inside, wedge_image
 
 GHOST_MODES = ("auto", "multi", "classical")
 SLIP = ("free", "no")
@@ -62,9 +62,31 @@ class BodySpec:
 class Layout:
     """Geometry of a scene's solids and the fluid-region test used by every rule."""
 
+    #: a lattice site closer than SKIN dx outside a static body's face is the body's (a ghost), not
+    #: water: the wall contact acts within dx/4 of a face, so water at rest never starts in it
+    SKIN = 0.25
+
     def __init__(self, container: ContainerSpec | None, bodies: list, dx: float, r_cut: float):
         self.container, self.bodies, self.dx, self.R = container, list(bodies), dx, r_cut
         self.static = [b for b in self.bodies if b.motion is None]
+        self.skin = self.SKIN * dx
+
+    def in_skin(self, b: BodySpec, p) -> np.ndarray:
+        """Points of p (N, 2) inside static body b or less than ``skin`` outside its faces."""
+        return np.max(b.polygon.signed(np.asarray(p, dtype=np.float64).reshape(-1, 2)), axis=1) < self.skin
+
+    def static_sites(self, b: BodySpec, origin) -> np.ndarray:
+        """The lattice sites that are static body b's: inside it or in its skin, inside the container
+        and not inside another static body."""
+        lo, hi = b.polygon.vertices.min(axis=0) - self.dx, b.polygon.vertices.max(axis=0) + self.dx
+        pts = lattice_in_box(lo, hi, self.dx, origin, what=f"the ghost lattice of body '{b.name}'")
+        pts = pts[self.in_skin(b, pts)]
+        if self.container is not None:
+            pts = pts[self.container.polygon.contains(pts)]
+        for o in self.static:
+            if o is not b:
+                pts = pts[~np.all(o.polygon.signed(pts) < 0, axis=1)]
+        return pts
 
     def in_fluid(self, p, skip=None) -> np.ndarray:
         """Inside the container and outside every static body (other than ``skip``)."""
@@ -108,15 +130,19 @@ class Layout:
 
     # -- junction images ----------------------------------------------------------------
     def junction_slots(self, p, face_a, face_n, body_index, body):
-        """Images of ghost p through the corners where the container face meets each wet face of ``body``."""
+        """Images of ghost p in the fluid corner where the container face meets each wet face j of
+        ``body``: p reflected across the container face, then across face j, and so on, until it lies
+        in the fluid of sector j (``wedge_image``; the point reflection through the corner for a
+        right angle). The mirror normal is the ghost-to-node direction."""
         out = []
         wet = self.body_wet_faces(body)
         for j in np.flatnonzero(wet):
-            c = line_intersection(face_a, face_n, body.polygon.a[j], body.polygon.normals[j])
-            if c is None:
+            aj, nj = body.polygon.a[j], body.polygon.normals[j]
+            if line_intersection(face_a, face_n, aj, nj) is None:
                 continue
-            q = 2 * c - p
-            if self.in_fluid(q)[0] and int(np.argmax(body.polygon.signed(q)[0])) == j:
+            q = wedge_image(p, (face_a, face_n), (aj, nj),
+                            lambda q: self.in_fluid(q)[0] and int(np.argmax(body.polygon.signed(q)[0])) == j)
+            if q is not None:
                 nn = (q - p) / max(np.linalg.norm(q - p), 1e-30)
                 out.append((q, nn, int(j)))
         return out

@@ -240,6 +240,27 @@ def mirror_across(p, a, n) -> np.ndarray:
     return p - 2.0 * ((p - a) @ n)[:, None] * n[None]
 
 
+def wedge_image(p, first, second, accept, max_reflections=6):
+    """The image of point p in a wedge of fluid between two lines that meet at a corner, by
+    reflections across the lines in turn, ``first`` = (a, n) then ``second``, then ``first``
+    again ...; the first image for which ``accept(q)`` holds, or None after ``max_reflections``.
+
+    Two reflections compose into the rotation about the corner by twice the angle between the
+    lines, so the images of the solid's side fill a wedge of angle theta after ceil(pi / theta)
+    reflections (theta >= 30 degrees for the default 6). For a right-angled corner the second image
+    is the point reflection 2 c - p through the corner; in an acute fluid corner the point
+    reflection of a point under the corner's tip lands inside the solid, the folded image does not
+    (docs/design.md, "Junctions with the container")."""
+    q = np.asarray(p, dtype=np.float64)
+    lines = (first, second)
+    for k in range(max_reflections):
+        a, n = lines[k % 2]
+        q = mirror_across(q, np.asarray(a, dtype=np.float64), np.asarray(n, dtype=np.float64))[0]
+        if accept(q):
+            return q
+    return None
+
+
 def line_intersection(a1, n1, a2, n2):
     """Intersection of lines {x: (x - a1).n1 = 0} and {x: (x - a2).n2 = 0}, or None if parallel."""
     m = np.array([n1, n2])

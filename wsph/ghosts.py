@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bodies import BodySpec, Layout
-from .geometry import body_lattice, lattice_in_box, line_intersection, mirror_across
+from .geometry import body_lattice, lattice_in_box, line_intersection, mirror_across, wedge_image
 from .kernels.bodies import ANY_SECTOR
 from .kernels.ghosts import EMPTY_SLOT, NODE_SLOTS
 
@@ -95,13 +95,18 @@ def container_ghosts(lay: Layout, origin) -> GhostBlock:
     return GhostBlock(pts[keep], node, normal, sector, sector_body[keep], body=0, no_slip=cont.slip == "no")
 
 
-def body_ghosts(lay: Layout, bi: int, b: BodySpec) -> GhostBlock:
+def body_ghosts(lay: Layout, bi: int, b: BodySpec, origin=(0.0, 0.0)) -> GhostBlock:
+    """A body's ghosts. A static body's sit on the fluid's lattice (origin + (i + 1/2, j + 1/2) dx),
+    on the sites inside it and on those within ``Layout.skin`` outside its faces, so that fluid and
+    ghosts together fill one unbroken lattice whatever the body's orientation (docs/design.md,
+    "Ghosts": the lattice). A moving body's sit on its own lattice, which moves with it."""
     poly, dx, R = b.polygon, lay.dx, lay.R
     mode = lay.body_mode(b)
     wet = lay.body_wet_faces(b)
-    pts = body_lattice(poly, dx, what=f"the ghost lattice of body '{b.name}'")
-    if lay.container is not None:
-        pts = pts[lay.container.polygon.contains(pts) | (b.motion is not None)]
+    if b.motion is None:
+        pts = lay.static_sites(b, origin)
+    else:
+        pts = body_lattice(poly, dx, what=f"the ghost lattice of body '{b.name}'")
     dseg = poly.segment_distance(pts)
     dseg[:, ~wet] = np.inf
     pts, dseg = pts[dseg.min(axis=1) < R], dseg[dseg.min(axis=1) < R]
@@ -130,10 +135,13 @@ def body_ghosts(lay: Layout, bi: int, b: BodySpec) -> GhostBlock:
             elif lay.container is not None and not lay.container.polygon.contains(q[None])[0]:
                 cp = lay.container.polygon
                 kc = int(np.argmin(cp.segment_distance(q)[0]))
-                c = line_intersection(cp.a[kc], cp.normals[kc], poly.a[j], poly.normals[j])
-                if c is not None:
-                    q2 = 2 * c - p
-                    if lay.in_fluid(q2, skip=b)[0]:
+                if line_intersection(cp.a[kc], cp.normals[kc], poly.a[j], poly.normals[j]) is not None:
+                    # the junction's fluid corner: across face j, then the container face, ... (as the
+                    # container's ghosts under the body, ``Layout.junction_slots``)
+                    q2 = wedge_image(p, (poly.a[j], poly.normals[j]), (cp.a[kc], cp.normals[kc]),
+                                     lambda q: lay.in_fluid(q, skip=b)[0] and int(np.argmax(poly.signed(q)[0])) == j
+                                     and poly.signed(q)[0].max() > 0)
+                    if q2 is not None:
                         slots.append((q2, (q2 - p) / np.linalg.norm(q2 - p), sector))
         rows.append(slots)
     keep = np.array([len(r) > 0 for r in rows], dtype=bool)
@@ -146,7 +154,7 @@ def full_node_weights(container, bodies, node, sector, sector_body, numerics, or
                       chunk=4096) -> np.ndarray:
     """Per slot, the Shepard sum sum_j W(x_n - x_j) V_j at the point node[s] over the fluid lattice at
     rest, origin + (i + 1/2, j + 1/2) dx with V_j = dx^2, that fills the fluid region (inside the
-    container, outside every body, moving ones at rest; only the slot's sector of a sector
+    container, outside every body and a static body's skin, moving ones at rest; only the slot's sector of a sector
     body) with no free surface: the reference of ``kernels.ghosts.wet_share``. 1 to 1e-6 for
     a point with a full disc; about (1 + erf(d/h)) / 2 for a point d from a flat wall (1/2 on it).
     node (S, 2), sector (S,), sector_body (S,); empty slots (EMPTY_SLOT) get 0. Vectorised over
@@ -172,7 +180,8 @@ def full_node_weights(container, bodies, node, sector, sector_body, numerics, or
             ok &= container.polygon.contains(flat).reshape(ok.shape)
         for bi, b in enumerate(bodies):
             sg = b.polygon.signed(flat)
-            ok &= ~np.all(sg < 0, axis=1).reshape(ok.shape)
+            lim = Layout.SKIN * dx if b.motion is None else 0.0  # a static body's skin is no water
+            ok &= (np.max(sg, axis=1) > lim).reshape(ok.shape)
             mine = (sector_body[sl] == bi + 1) & (sector[sl] >= 0)
             if mine.any():
                 best = np.argmax(sg, axis=1).reshape(ok.shape)
@@ -185,4 +194,4 @@ def ghost_blocks(container, bodies, dx: float, r_cut: float, origin=(0.0, 0.0)) 
     """GhostBlocks of the container (body 0) and of every body (1..B, scene order)."""
     lay = Layout(container, bodies, dx, r_cut)
     blocks = [container_ghosts(lay, origin)] if container is not None else []
-    return blocks + [body_ghosts(lay, i, b) for i, b in enumerate(bodies)]
+    return blocks + [body_ghosts(lay, i, b, origin) for i, b in enumerate(bodies)]

@@ -16,6 +16,7 @@ import warp as wp
 
 from .bodies import Layout
 from .errors import InputError
+from .ghosts import full_node_weights
 from .kernels import interpolation as kinterp
 from .kernels import measure as km
 
@@ -31,10 +32,13 @@ def _face_points(poly, k, dx):
 class Measurements:
     """All of a scene's measurement points, uploaded once; ``sample()`` returns one row per group."""
 
-    #: probes with a Shepard sum below this are dry (p = 0): with the Gaussian kernel a flat free
-    #: surface a distance d below a probe gives sum W V = erfc(d/h)/2, so a probe reads dry once
-    #: the water is more than about 0.6 h = 0.8 dx away; a wetted face gives ~1/2, a corner ~1/4
-    MIN_WET_WEIGHT = 0.2
+    #: a probe whose Shepard sum is below this share of the sum it gets in water at rest that fills
+    #: its region (its sector on a body face; ``wsph.ghosts.full_node_weights``) is dry (p = 0). On a
+    #: flat face the rest sum is 1/2, so the probe reads dry below 0.2: with the Gaussian kernel a
+    #: flat free surface a distance d below it gives erfc(d/h)/2, dry once the water is more than
+    #: about 0.6 h = 0.8 dx away. In a corner of angle theta the rest sum is theta / 2 pi: a fixed
+    #: 0.2 read the wetted 60-degree corner under a leaning plate dry.
+    MIN_WET_SHARE = 0.4
 
     def __init__(self, scene, numerics, solver):
         self.scene, self.num, self.solver = scene, numerics, solver
@@ -71,6 +75,10 @@ class Measurements:
         self.sbody = wp.array(np.array(sbody, dtype=np.int32), dtype=wp.int32, device=dev)
         self.sector = wp.array(np.array(sector, dtype=np.int32), dtype=wp.int32, device=dev)
         self.host_ref = np.array(ref, dtype=np.float64).reshape(-1, 2)
+        full = full_node_weights(scene.container, scene.bodies, self.host_ref, np.array(sector, dtype=np.int32),
+                                 np.array(sbody, dtype=np.int32), numerics) if ref else np.zeros(0)
+        self.min_wet_weight = wp.array(np.maximum(self.MIN_WET_SHARE * full, 1e-6).astype(np.float32), dtype=float,
+                                       device=dev)
         self.p = wp.zeros(self.n_points, dtype=float, device=dev)
         self.mode = wp.zeros(self.n_points, dtype=wp.int32, device=dev)
         self.patch_names = [p.name for p in scene.patches]
@@ -119,7 +127,7 @@ class Measurements:
             wp.launch(km.pressure_at_points, dim=self.n_points, device=self.device,
                       inputs=[sol.cells.cells, s.x, s.u, s.rho, s.mass, self.ref, self.body, self.sbody, self.sector,
                               solids.solids, sol.prm, kinterp.MLS_MIN_NEIGHBOURS, kinterp.MLS_MIN_DET_RATIO,
-                              self.MIN_WET_WEIGHT],
+                              self.min_wet_weight],
                       outputs=[self.p, self.mode])
             p = self.p.numpy().astype(np.float64)
             offs = solids.solids.offset.numpy().astype(np.float64) if solids.n_ghosts else None

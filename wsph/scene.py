@@ -483,18 +483,22 @@ class Scene:
         for b in self.bodies:
             lay.body_mode(b)  # refuses classical ghosts on a body thinner than 2R
 
-    def fluid_outside_solids(self, x, pack=True):
-        """Keep the points of x (a block of the lattice, ``Scene.lattice``) outside every body.
+    def fluid_outside_solids(self, x, pack=False):
+        """Keep the points of x (a block of the lattice, ``Scene.lattice``) outside every body and,
+        for a static body, outside its skin (``Layout.SKIN`` dx beyond its faces): those lattice
+        sites are the body's ghosts, so water and ghosts fill one lattice (docs/design.md, "Ghosts").
 
         pack: relax the points near body faces that are not lattice lines (tilted or off the
         multiples of dx) until their number density is uniform up to the faces, the block's
         other edges (walls, free surface) held as they are (``wsph.packing``; docs/design.md,
-        "Packing next to a face off the lattice"). Points near lattice-line faces, and all points when every face is one, stay.
+        "Packing next to a face off the lattice"). Off by default: beside a static body the
+        unbroken lattice is already at rest, and packing would move the water off it.
         """
         x = np.asarray(x, dtype=np.float64).reshape(-1, 2)
         keep = np.ones(len(x), bool)
+        skin = Layout.SKIN * self.dx
         for b in self.bodies:
-            keep &= np.max(b.polygon.signed(x), axis=1) > 0
+            keep &= np.max(b.polygon.signed(x), axis=1) > (skin if b.motion is None else 0.0)
         block = x
         x = x[keep]
         if not pack or len(x) == 0 or not off_lattice_faces([b.polygon for b in self.bodies], self.dx):

@@ -2,8 +2,10 @@
 with water on both sides at different depths (0.3 m and 0.2 m, dx = 10 mm, c0 = 20 m/s).
 
 ``angle`` [degrees] > 0 leans the top towards the shallow side (+x), < 0 towards the deep side.
-Its foot on the bed spans [0.5, 0.5 + 4 dx / cos(angle)] m. Each side's water fills the lattice
-up to the plate's face. Used by tests/test_wall_contact.py.
+The plate's top is 0.1 m above the deeper water at every angle (its length 0.4 m / cos(angle)),
+and the plate is centred in the 1 m tank at mid-height, so its foot on the bed spans
+[x0, x0 + 4 dx / cos(angle)] with x0 = 0.5 - 0.2 tan(angle) m. Each side's water fills the
+lattice up to the plate's face. Used by tests/test_wall_contact.py and tests/test_multinode.py.
 """
 import math
 
@@ -21,7 +23,8 @@ def build(angle=30.0, t_end=0.3, **numerics):
     sc = wsph.Scene(name="leaning_plate", dx=dx, t_end=t_end, still_water=max(DEPTHS))
     sc.tank(0.0, 1.0, 0.0, 0.6)
     a = math.radians(angle)
-    w, L, x0 = 4 * dx / math.cos(a), 0.5, 0.5
+    top = max(DEPTHS) + 0.1
+    w, L, x0 = 4 * dx / math.cos(a), top / math.cos(a), 0.5 - 0.5 * top * math.tan(a)
     sc.body("plate", [(x0, 0.0), (x0 + w, 0.0), (x0 + w + L * math.sin(a), L * math.cos(a)),
                       (x0 + L * math.sin(a), L * math.cos(a))])
     sc.set_numerics(c0=20.0, **numerics)

@@ -31,7 +31,7 @@ def vertices(kind, angle, dx=DX):
     return [tuple(np.array([L / 2, H / 2]) + rot @ p) for p in v]
 
 
-def build(kind="square", angle=37.0, t_end=0.5, ghosts="auto", pack=True, fill=True, **numerics):
+def build(kind="square", angle=37.0, t_end=0.5, ghosts="auto", pack=False, fill=True, **numerics):
     """The scene; returns (scene, [probe names of each face]). fill=False leaves out the water
     (for the packing's own checks); ``numerics``: further ``Scene.set_numerics`` options."""
     sc = wsph.Scene(name="turned_body", dx=DX, t_end=t_end, still_water=H)

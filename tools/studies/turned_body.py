@@ -1,6 +1,6 @@
 """Still water beside a turned body: kinetic energy, largest displacement and face pressures.
 
-    python -m tools.studies.turned_body --kind square --angle 37 [--ghosts classical] [--no-pack]
+    python -m tools.studies.turned_body --kind square --angle 37 [--ghosts classical] [--pack]
         [--t-end 3.5] [--set NAME=VALUE ...]
 
 Prints the kinetic energy [J/m] and the largest particle displacement [dx] at ten equal times,
@@ -21,7 +21,7 @@ def main(argv=None):
     ap.add_argument("--kind", default="square", choices=("square", "triangle", "plate"))
     ap.add_argument("--angle", type=float, default=37.0)
     ap.add_argument("--ghosts", default="auto", choices=("auto", "multi", "classical"))
-    ap.add_argument("--no-pack", action="store_true")
+    ap.add_argument("--pack", action="store_true", help="pack the water next to the faces (wsph.packing)")
     ap.add_argument("--t-end", type=float, default=round(20 * math.sqrt(tb.H / tb.G), 2))
     ap.add_argument("--device", default="cpu")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
@@ -29,7 +29,7 @@ def main(argv=None):
     import wsph
 
     numerics = {k: literal(v) for k, v in wsph.parse_sets(a.set).items()}
-    sc, faces = tb.build(a.kind, a.angle, a.t_end, a.ghosts, not a.no_pack, **numerics)
+    sc, faces = tb.build(a.kind, a.angle, a.t_end, a.ghosts, a.pack, **numerics)
     sim = wsph.Simulation(sc, device=a.device)
     d0 = sim.fluid()
     rows = []
@@ -39,7 +39,7 @@ def main(argv=None):
         ke = 0.5 * float(np.sum(d["mass"] * (d["u"] ** 2 + d["w"] ** 2)))
         disp = float(np.hypot(d["x"] - d0["x"], d["z"] - d0["z"]).max()) / tb.DX
         rows.append((float(t), ke, disp))
-    print(f"{a.kind} turned {a.angle} deg, ghosts {a.ghosts}, pack {not a.no_pack}, {len(d0['x'])} particles")
+    print(f"{a.kind} turned {a.angle} deg, ghosts {a.ghosts}, pack {a.pack}, {len(d0['x'])} particles")
     for t, ke, disp in rows:
         print(f"  t = {t:5.2f} s  KE = {ke:.2e} J/m  max displacement {disp:.2f} dx")
     for k, e in enumerate(tb.hydrostatic_error(sim, sc, faces, 0.5 * a.t_end)):
