@@ -9,11 +9,8 @@ next to a face off the lattice").
    (measured: 0.013-0.014 against 0.022 there, 0.07-0.11 before packing), with the particle
    count kept, no point inside a solid and none nearer than 0.35 dx to a face (the wall contact
    acts below dx/4: the packed water never starts in it).
-3. Still water beside the turned square (tests/cases/turned_body.py: dx = H/20, contact on,
-   0.5 s = 2.9 sqrt(H/g)): without the
-   packing the water next to the faces is thrown off (particles move several dx in 0.05 s and
-   the faces read tens of per cent off hydrostatic); packed, every face's mean pressure is
-   within 1.5 % of rho0 g (H - z) at its probes and no particle moves more than dx/4.
+3. The packing is an option (``pack=True``), off by default: beside a static body the ghosts on
+   the fluid's lattice leave the unpacked water at rest (tests/test_turned_walls.py).
 """
 import math
 
@@ -80,26 +77,3 @@ def test_packing_next_to_a_turned_body(kind, angle):
     assert np.min(poly.segment_distance(x)) > 0.35 * DX
     far = np.min(poly.segment_distance(raw), axis=1) > wsph.Numerics(dx=DX).r_cut + DX
     np.testing.assert_array_equal(x[far], raw[far])  # only the band next to the faces moves
-
-
-def still_water(pack, t_end):
-    """Max displacement [dx] up to t_end and each face's mean pressure over its second half /
-    hydrostatic - 1."""
-    sc, faces = tb.build("square", 37.0, t_end, pack=pack)
-    sim = wsph.Simulation(sc, device="cpu")
-    d0 = sim.fluid()
-    disp = 0.0
-    for t in sorted({0.05, t_end}):
-        sim.run(t_end=t)
-        d = sim.fluid()
-        disp = max(disp, float(np.hypot(d["x"] - d0["x"], d["z"] - d0["z"]).max()) / DX)
-    assert sim.particles_inside_solids() == 0
-    return disp, tb.hydrostatic_error(sim, sc, faces, 0.5 * t_end)
-
-
-def test_still_water_beside_a_turned_square():
-    disp, err = still_water(pack=False, t_end=0.05)
-    assert disp > 2.0 and np.abs(err).max() > 0.05  # the cut lattice throws the water off the faces
-    disp, err = still_water(pack=True, t_end=0.5)
-    assert disp < 0.25, disp
-    assert np.abs(err).max() < 0.015, err

@@ -107,43 +107,27 @@ def test_jet_over_a_thin_corner_stays_out():
     assert corner_jet_deepest(wall_contact=False) > 0.2  # the paper's wall lets it in (0.66 dx)
 
 
-def leaning_plate_entries(angle, t_end, **numerics):
-    """(largest count of particles inside the plate or beyond the tank's walls at the 20 ms
-    checks, the time of the first such check or None, the time of the first check outside the
-    density band or None) over t_end; the run goes on past a failed density check."""
-    from tests.cases import leaning_plate
-
-    sc = leaning_plate.build(angle=angle, t_end=t_end, **numerics)
-    sim = Simulation(sc, device="cpu")
-    most, first, banned = 0, None, None
-    for t in np.arange(0.02, t_end + 1e-9, 0.02):
-        sim.solver.advance_to(float(t))
-        n = sim.particles_inside_solids(depth=ON_FACE)
-        if n and first is None:
-            first = float(t)
-        most = max(most, n)
-        if banned is None and sim.solver.check(sc.density_band, sc.domain):
-            banned = float(t)
-            if not numerics.get("wall_contact", True):
-                break  # the paper's wall: the leak takes the run out of the density band
-    return most, first, banned
-
-
 # -60 degrees is long: make validate runs it (pytest -m validate), make test does not
 @pytest.mark.parametrize("angle", [30.0, pytest.param(-60.0, marks=pytest.mark.validate)])
 def test_plate_leaning_on_the_bed_holds(angle):
-    """With the contact and with the paper's wall (``wall_contact=False``) no particle gets into the
-    plate's foot or out through the bed over 0.2 s (30 degrees towards the shallow side, 60 towards
-    the deep side: the acute corner under the overhang on either side), and every 20 ms check is
-    within the density band. Before the junction images were folded into the corner (docs/design.md,
-    "Junctions with the container") the ghosts under the corner's tip served only the other side,
-    and with the paper's wall the acute corner's water was drawn into the foot and out through the
-    bed within 0.04 s at 30 degrees (3.69 dx deep at 0.06 s, then out of the band).
+    """With the contact (over 0.2 s) and with the paper's wall (``wall_contact=False``, 0.1 s) no
+    particle gets into the plate's foot or out through the bed (30 degrees towards the shallow side, 60 towards
+    the deep side: the acute corner under the overhang on either side), every 20 ms check is
+    within the density band, and the loads on both long faces, 0.1-0.2 s, are within 3 % of
+    hydrostatics (measured at 30 degrees: +0.48 % and +0.26 %). Before the junction images were
+    folded into the corner (docs/design.md, "Junctions with the container") the ghosts under the
+    corner's tip served only the other side: with the paper's wall the acute corner's water was
+    drawn into the foot and out through the bed within 0.04 s at 30 degrees, and the face looking
+    down read +7.4 %."""
+    from tests.cases import leaning_plate
 
-    Not checked here: the first 20 ms, when the lattice cut by the tilted faces sends an acoustic
-    transient (docs/known-issues.md, "Walls at an angle")."""
-    assert leaning_plate_entries(angle, 0.2) == (0, None, None)
-    assert leaning_plate_entries(angle, 0.2, wall_contact=False) == (0, None, None)
+    res = leaning_plate.run(angle, 0.2, loads_from=0.1)
+    assert (res["most_inside"], res["first_inside"], res["first_out_of_band"]) == (0, None, None)
+    for face, (fx, fz) in leaning_plate.hydrostatic_loads(angle).items():
+        assert res["loads"][face][0] == pytest.approx(fx, rel=0.03)
+        assert res["loads"][face][1] == pytest.approx(fz, rel=0.03)
+    paper = leaning_plate.run(angle, 0.1, wall_contact=False)  # the leak came within 0.04 s
+    assert (paper["most_inside"], paper["first_inside"], paper["first_out_of_band"]) == (0, None, None)
 
 
 def test_a_particle_through_a_container_wall_is_an_error_with_its_id_and_place():

@@ -35,3 +35,50 @@ def build(angle=30.0, t_end=0.3, **numerics):
         sc.add_fluid(x, depth=h - x[:, 1], label="deep" if side < 0 else "shallow")
     sc.set_output(every=t_end, vtk=False, usd=False, figures=0)
     return sc
+
+
+def hydrostatic_loads(angle):
+    """{face: (Fx, Fz)} [N/m] of still water on the plate's two long faces (1: the +x side, the
+    shallow water; 3: the -x side, the deep water). On a face leaning by a from the vertical,
+    wetted to depth h, p = rho g (h - z) acts over a length h / cos a along -n, so
+    F = rho g h^2 / (2 cos a) (-n): the horizontal part rho g h^2 / 2 does not depend on the
+    angle, the vertical part is that times tan a (up on a face that looks down)."""
+    a = math.radians(angle)
+    rg = 1000.0 * 9.81
+    out = {}
+    for face, h, sign in ((1, DEPTHS[1], -1.0), (3, DEPTHS[0], 1.0)):
+        fx = sign * rg * h * h / 2.0
+        out[face] = (fx, -fx * math.tan(a))
+    return out
+
+
+def run(angle, t_end, loads_from=None, every=0.02, device="cpu", **numerics):
+    """Run the scene to t_end, checking every ``every`` s: {"most_inside": largest count of particles
+    inside the plate or beyond the tank's walls (deeper than tests.cases.ON_FACE), "first_inside": the
+    first check with any or None, "first_out_of_band": the first check outside the density band or
+    None, "loads": {face: (Fx, Fz)} means over the checks from ``loads_from`` on (None: not
+    sampled)}. The run goes on past a failed density check."""
+    from tests.cases import ON_FACE
+    from wsph.simulation import Simulation
+
+    sc = build(angle=angle, t_end=t_end, **numerics)
+    if loads_from is not None:
+        sc.load("plate")
+    sim = Simulation(sc, device=device)
+    out = {"most_inside": 0, "first_inside": None, "first_out_of_band": None, "loads": None}
+    rows = []
+    for t in np.arange(every, t_end + 1e-9, every):
+        sim.solver.advance_to(float(t))
+        n = sim.particles_inside_solids(depth=ON_FACE)
+        if n and out["first_inside"] is None:
+            out["first_inside"] = float(t)
+        out["most_inside"] = max(out["most_inside"], n)
+        if out["first_out_of_band"] is None and sim.solver.check(sc.density_band, sc.domain):
+            out["first_out_of_band"] = float(t)
+        if loads_from is not None and t >= loads_from - 1e-9:
+            rows.append(sim.measure.sample()["loads"])
+    if rows:
+        out["loads"] = {f: (float(np.mean([r[f"plate.face{f}.Fx"] for r in rows])),
+                            float(np.mean([r[f"plate.face{f}.Fz"] for r in rows]))) for f in (1, 3)}
+    return out
+

@@ -3,8 +3,8 @@ docs/known-issues.md, "Walls at an angle").
 
 Tank 0.6 m long, water H = 0.3 m deep, dx = 15 mm (H/20), c0 = 10 sqrt(2 g H); the body is a
 square (side 8 dx), a triangle (circumradius 4 dx) or a plate (8 x 4 dx) centred at (L/2, H/2)
-and turned by ``angle`` degrees, with probes every dx on each face. Used by tests/test_packing.py
-and ``python -m tools.studies.turned_body``.
+and turned by ``angle`` degrees, with probes every dx on each face. Used by tests/test_packing.py,
+tests/test_turned_walls.py and ``python -m tools.studies.turned_body``.
 """
 import math
 
@@ -55,3 +55,22 @@ def hydrostatic_error(sim, sc, faces, t_from):
     z = {p.name: p.z for p in sc.probes}
     return np.array([np.mean([pr[n][late].mean() / (1000.0 * G * (H - z[n])) - 1 for n in names])
                      for names in faces])
+
+
+def still_water(kind, angle, t_end, ghosts="auto", pack=False, samples=10, device="cpu", **numerics):
+    """Run still water beside the turned body: {"rows": [(t [s], kinetic energy [J/m], largest
+    displacement since t = 0 [dx])] at ``samples`` even times up to t_end, "faces": each face's
+    ``hydrostatic_error`` over the second half, "inside": particles inside the body at the end}."""
+    sc, faces = build(kind, angle, t_end, ghosts, pack, **numerics)
+    sim = wsph.Simulation(sc, device=device)
+    d0 = sim.fluid()
+    rows = []
+    for t in np.linspace(t_end / samples, t_end, samples):
+        sim.run(t_end=float(t))
+        d = sim.fluid()
+        ke = 0.5 * float(np.sum(d["mass"] * (d["u"] ** 2 + d["w"] ** 2)))
+        disp = float(np.hypot(d["x"] - d0["x"], d["z"] - d0["z"]).max()) / DX
+        rows.append((float(t), ke, disp))
+    return {"rows": rows, "faces": hydrostatic_error(sim, sc, faces, 0.5 * t_end),
+            "inside": sim.particles_inside_solids(), "particles": len(d0["x"])}
+

@@ -29,22 +29,13 @@ def main(argv=None):
     import wsph
 
     numerics = {k: literal(v) for k, v in wsph.parse_sets(a.set).items()}
-    sc, faces = tb.build(a.kind, a.angle, a.t_end, a.ghosts, a.pack, **numerics)
-    sim = wsph.Simulation(sc, device=a.device)
-    d0 = sim.fluid()
-    rows = []
-    for t in np.linspace(a.t_end / 10, a.t_end, 10):
-        sim.run(t_end=float(t))
-        d = sim.fluid()
-        ke = 0.5 * float(np.sum(d["mass"] * (d["u"] ** 2 + d["w"] ** 2)))
-        disp = float(np.hypot(d["x"] - d0["x"], d["z"] - d0["z"]).max()) / tb.DX
-        rows.append((float(t), ke, disp))
-    print(f"{a.kind} turned {a.angle} deg, ghosts {a.ghosts}, pack {a.pack}, {len(d0['x'])} particles")
-    for t, ke, disp in rows:
+    res = tb.still_water(a.kind, a.angle, a.t_end, a.ghosts, a.pack, device=a.device, **numerics)
+    print(f"{a.kind} turned {a.angle} deg, ghosts {a.ghosts}, pack {a.pack}, {res['particles']} particles")
+    for t, ke, disp in res["rows"]:
         print(f"  t = {t:5.2f} s  KE = {ke:.2e} J/m  max displacement {disp:.2f} dx")
-    for k, e in enumerate(tb.hydrostatic_error(sim, sc, faces, 0.5 * a.t_end)):
+    for k, e in enumerate(res["faces"]):
         print(f"  face {k}: mean pressure {100 * e:+.2f} % of hydrostatic")
-    print(f"  inside the body: {sim.particles_inside_solids()}")
+    print(f"  inside the body: {res['inside']}")
 
 
 if __name__ == "__main__":

@@ -1,0 +1,59 @@
+"""Walls at any angle: still water beside a turned body stays still, and a plate leaning on the bed
+carries the hydrostatic loads (docs/design.md, "Ghosts": placement on the fluid's lattice, junctions).
+
+1. Still water beside a square, a triangle and a plate 4 dx thick, turned by angles that are not
+   multiples of 90 degrees (45: faces through lattice sites), with multi-node and classical
+   ghosts (tests/cases/turned_body.py: dx = H/20, c0 = 10 sqrt(2 g H)): every face's mean
+   pressure over the second half within 1 % of rho0 g (H - z) at its probes (the weakly
+   compressible column itself adds up to g H / (2 c0^2) = 0.25 %), no particle displaced more
+   than dx/4, and the kinetic energy at the end below its value after the start (at t/10).
+   Measured over 20 sqrt(H/g) = 3.5 s: faces within +0.17 to +0.27 %, displacements 0.07-0.08 dx,
+   kinetic energy 2e-6 J/m at 0.35 s and 4e-7 to 1e-6 at 3.5 s, as beside the same square on
+   lattice lines (1.3e-6 at 3.5 s). With the ghosts on the body's own lattice the turned square's
+   kinetic energy grew from 3.6e-4 to 2.9e-3 J/m and particles moved 3.2 dx.
+2. A plate 4 dx thick leaning 20-60 degrees either way on the bed, piercing the surface, water 0.3 m
+   and 0.2 m deep on its sides (tests/cases/leaning_plate.py): no particle in it or through the
+   bed, and the horizontal and vertical loads on each long face within 3 % of hydrostatics
+   (``leaning_plate.hydrostatic_loads``), means over 0.5-1.0 s. (30 and -60 degrees at 0.2 s, with
+   both wall models: tests/test_wall_contact.py.)
+"""
+import math
+
+import pytest
+
+from tests.cases import leaning_plate
+from tests.cases import turned_body as tb
+
+FULL = round(20 * math.sqrt(tb.H / tb.G), 2)  # 3.5 s
+
+
+def check_still(res):
+    rows = res["rows"]
+    assert res["inside"] == 0
+    assert max(abs(e) for e in res["faces"]) < 0.01, res["faces"]
+    assert max(d for _, _, d in rows) < 0.25, rows
+    assert rows[-1][1] < rows[0][1], rows  # the start's kinetic energy decays
+
+
+def test_still_water_beside_a_turned_square():
+    """CI size: the square turned 37 degrees over 0.5 s (measured: faces +0.2 to +0.3 %, 0.04 dx)."""
+    check_still(tb.still_water("square", 37.0, 0.5, samples=5))
+
+
+@pytest.mark.validate
+@pytest.mark.parametrize("kind, angle, ghosts", [
+    ("square", 37.0, "auto"), ("square", 45.0, "auto"), ("square", 37.0, "classical"),
+    ("triangle", 20.0, "auto"), ("triangle", 45.0, "auto"), ("triangle", 20.0, "classical"),
+    ("plate", 10.0, "auto"), ("plate", 37.0, "auto"), ("plate", 45.0, "auto")])
+def test_still_water_beside_turned_bodies(kind, angle, ghosts):
+    check_still(tb.still_water(kind, angle, FULL, ghosts))
+
+
+@pytest.mark.validate
+@pytest.mark.parametrize("angle", [20.0, 45.0, 60.0, -20.0, -30.0, -45.0])
+def test_leaning_plate_carries_the_hydrostatic_loads(angle):
+    res = leaning_plate.run(angle, 1.0, loads_from=0.5)
+    assert (res["most_inside"], res["first_inside"], res["first_out_of_band"]) == (0, None, None)
+    for face, (fx, fz) in leaning_plate.hydrostatic_loads(angle).items():
+        assert res["loads"][face][0] == pytest.approx(fx, rel=0.03)
+        assert res["loads"][face][1] == pytest.approx(fz, rel=0.03)
