@@ -242,6 +242,20 @@ def test_probes_out_of_the_water_read_dry_not_suction():
     assert p["side_mid"] == pytest.approx(rg * 0.5 * H, rel=0.05)
 
 
+def test_dam_break_surge_runs_up_the_far_wall_and_stays_inside():
+    """The dam break (n = 10 across the column, the validation's smoke size) goes on past Martin &
+    Moyce's span to T = t sqrt(2 g / a) = 10: the surge reaches the far wall at 6 a (about T = 4.3),
+    runs up it (measured: 2.49 a at T = 7.7) and falls back, and at every 0.1 T sample no particle
+    is inside a solid or through a wall (a particle more than R through one would stop the run with
+    its id and place; tests/test_wall_contact.py). ``make validate`` runs it at n = 60."""
+    from tools.validation import validate
+
+    r = validate.dam_break("cpu", "smoke")
+    assert r["impact"]["T"][-1] == pytest.approx(validate.DAM_IMPACT_END)
+    assert r["runup_max"] > 1.5  # the surge did reach and climb the wall (z in units of a)
+    assert r["impact_inside_solids"] == 0 and r["inside_solids"] == 0
+
+
 @pytest.mark.validate  # long: make validate runs it (pytest -m validate), make test does not
 def test_dam_break_front_against_martin_moyce():
     """Surge front within 5 % in T of Martin & Moyce Table 2 for Z >= 1.44 after one time shift."""

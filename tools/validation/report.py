@@ -83,6 +83,7 @@ def still_section(res, out):
 
 def dam_section(r, out):
     ok = r["max_rel_error_T"] <= 0.05 and r["inside_solids"] == 0
+    imp = r.get("impact")
     fig, ax = _fig()
     ax.plot(MM_T, MM_Z, "ko", label="Martin & Moyce (1952), n^2 = 2")
     ax.plot(r["T"], r["Z"], "-", label="wsph")
@@ -97,7 +98,11 @@ def dam_section(r, out):
             f"One fitted time shift {r['time_shift']:+.3f} (the experiment's gate opened in finite time); "
             f"largest error in T for Z >= 1.44: {r['max_rel_error_T'] * 100:.2f} % (criterion 5 %): "
             f"**{_verdict(ok)}**. Particles inside solids or through a wall, most at once over the {len(r['T'])} "
-            f"samples: {r['inside_solids']} (criterion 0).", "",
+            f"samples: {r['inside_solids']} (criterion 0).", ""] + ([
+            f"The surge at the far wall, T = {imp['T'][0]:.1f} to {imp['T'][-1]:.1f} every 0.1 (impact at about "
+            f"T = 4.3, run-up and fall): run-up to z = {r['runup_max']:.2f} a; particles inside a solid or through a "
+            f"wall, most at any sample: {r['impact_inside_solids']} (criterion 0): "
+            f"**{_verdict(r['impact_inside_solids'] == 0)}**.", ""] if imp else []) + [
             "![dam break](dam_break.png)", ""]
 
 

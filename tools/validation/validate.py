@@ -20,7 +20,7 @@ import numpy as np
 import warp as wp
 
 import wsph
-from scenes.dam_break import surge_front
+from scenes.dam_break import runup, surge_front
 from tools import REPO
 from tools.validation.report import MM_T, MM_Z
 from wsph import waves
@@ -28,6 +28,10 @@ from wsph.simulation import Simulation
 
 SCENES = os.path.join(REPO, "scenes")
 USE_GRAPH = True  # --no-graph: plain launches on CUDA
+
+#: the dam break goes on past the Martin & Moyce span (T <= 3.4) to this T = t sqrt(2 g / a): the
+#: surge reaches the far wall (6 a) at about T = 4.3, runs up it and falls back
+DAM_IMPACT_END = 10.0
 
 SIZES = {
     "full": dict(tank_dx=0.01, tank_dx_finer=0.005, dam_n=60, flume_dx=0.01, flume_L=8.0, wall_s=0.02),
@@ -142,6 +146,17 @@ def dam_break(device, size):
         d = sim.fluid()
         Zs.append(surge_front(d, dx, a))
         inside = max(inside, sim.particles_inside_solids(fluid=d))  # inside a solid or through a wall, most at once
+    # the surge hits the far wall (Z = 6 at about T = 4.3), runs up it and falls back: every 0.1 T
+    # to T = DAM_IMPACT_END, the particles inside or through a wall (a particle more than R
+    # through one stops the run with its id and place) and the run-up on the far wall
+    impact = {"T": [], "runup": [], "inside": []}
+    for k in range(35, int(round(DAM_IMPACT_END * 10)) + 1):
+        T = 0.1 * k
+        sim.solver.advance_to(T / scale)
+        d = sim.fluid()
+        impact["T"].append(T)
+        impact["runup"].append(runup(d, dx, a))
+        impact["inside"].append(sim.particles_inside_solids(fluid=d))
     wall = time.time() - wall
     Ts, Zs = np.array(Ts), np.array(Zs)
     T_sim = np.interp(MM_Z, Zs, Ts)
@@ -153,6 +168,8 @@ def dam_break(device, size):
         "wall_s": wall, "device": wp.get_device(device).name, "T": Ts.tolist(), "Z": Zs.tolist(),
         "T_sim_at_MM_Z": T_sim.tolist(), "time_shift": shift, "max_rel_error_T": float(np.abs(err).max()),
         "errors": err.tolist(), "inside_solids": inside,
+        "impact": impact, "impact_inside_solids": int(max(impact["inside"])),
+        "runup_max": float(max(impact["runup"])),
     }
 
 
