@@ -2,8 +2,10 @@
 carries the hydrostatic loads (docs/design.md, "Ghosts": placement on the fluid's lattice, junctions).
 
 1. Still water beside a square, a triangle and a plate 4 dx thick, turned by angles that are not
-   multiples of 90 degrees (45: faces through lattice sites), with multi-node and classical
-   ghosts (tests/cases/turned_body.py: dx = H/20, c0 = 10 sqrt(2 g H)): every face's mean
+   multiples of 90 degrees (45: faces through lattice sites), with multi-node and, for the
+   square, classical ghosts (the case's triangle and plate are thinner than 2R with water on
+   opposite faces, where classical ghosts are refused before any step; tests/cases/turned_body.py:
+   dx = H/20, c0 = 10 sqrt(2 g H)): every face's mean
    pressure over the second half within 1 % of rho0 g (H - z) at its probes (the weakly
    compressible column itself adds up to g H / (2 c0^2) = 0.25 %), no particle displaced more
    than dx/4, and the kinetic energy at the end below its value after the start (at t/10).
@@ -43,7 +45,7 @@ def test_still_water_beside_a_turned_square():
 @pytest.mark.validate
 @pytest.mark.parametrize("kind, angle, ghosts", [
     ("square", 37.0, "auto"), ("square", 45.0, "auto"), ("square", 37.0, "classical"),
-    ("triangle", 20.0, "auto"), ("triangle", 45.0, "auto"), ("triangle", 20.0, "classical"),
+    ("triangle", 20.0, "auto"), ("triangle", 45.0, "auto"), ("square", 45.0, "classical"),
     ("plate", 10.0, "auto"), ("plate", 37.0, "auto"), ("plate", 45.0, "auto")])
 def test_still_water_beside_turned_bodies(kind, angle, ghosts):
     check_still(tb.still_water(kind, angle, FULL, ghosts))
