@@ -17,8 +17,8 @@ Stokes waves are generated, checked by their harmonics. Read literally (S0/2 = 0
 transfer function gives H = 0.45 m in 0.65 m of water, 96 % of the Miche limit, and at the paper's
 resolution the front gauge reads A1..A4 = 0.179, 0.078, 0.048, 0.020 m: a wave near breaking, not a
 second-order one. With S0 = 0.25 m (``stroke_half=0.125``, the default) Biesel gives H = 0.224 m and
-the measured harmonics are those of a second-order wave (README, "Results at the paper's
-resolution", the forcing table). The default is the reading that matches the paper's description.
+the measured harmonics are those of a second-order wave (docs/known-issues.md, "Horizontal deck":
+the forcing table). The default is the reading that matches the paper's description.
 
 The start. ``paddle_start="rest"`` (the default) moves the paddle as (S0/2)(1 - cos w t): it starts
 at rest at one end of its stroke, without a ramp, and its crests leave T/4 later than those of the
