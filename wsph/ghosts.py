@@ -5,15 +5,18 @@ The layout follows docs/design.md, "Ghosts":
 * the container's ghosts fill the lattice outside the fluid region within R of a
   wetted face, with one node: the mirror image across the nearest face, or the
   image through the corner point where the nearest point is a corner;
-* a body's ghosts fill its inside within R of a wetted face. ``ghosts="multi"``
+* a static body's ghosts take the fluid lattice's sites inside it and in its skin (less
+  than dx/4 outside its faces), a moving body's a lattice of its own, within R of a wetted
+  face. ``ghosts="multi"``
   gives one node per sector whose fluid reaches the ghost within R (the mirror
   image across that face, paper eq. 10); ``"classical"`` one node across the
   nearest face (through the corner on a bisector); ``"auto"`` is multi for
   static bodies and for moving bodies thinner than 2R, classical otherwise;
 * a node inside a static solid is invalid. Where it falls inside a body that
   touches the container (a wall on the bed) or outside the container (a piston
-  reaching below the bed), the ghost gets the image through the junction corner
-  of each sector instead, so the fluid in a corner sees a full support;
+  reaching below the bed), the ghost gets, for each sector, its image folded into
+  that sector's fluid corner by reflections across both walls in turn
+  (``wsph.geometry.wedge_image``), so the fluid in a corner sees a full support;
 * ghosts of the container or of static bodies that a moving body covers are
   hidden while covered (checked on the device at every stage).
 """
