@@ -40,5 +40,5 @@ def runup(fluid, dx, a, tank_length=6.0):
     """Run-up on the far wall z / a: the highest particle within 2 dx of it, plus dx/2 (0 before
     the surge gets there)."""
     near = fluid["x"] > tank_length * a - 2 * dx
-    return (fluid["z"][near].max() + 0.5 * dx) / a if near.any() else 0.0
+    return float(fluid["z"][near].max() + 0.5 * dx) / a if near.any() else 0.0
 

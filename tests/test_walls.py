@@ -250,7 +250,10 @@ def test_dam_break_surge_runs_up_the_far_wall_and_stays_inside():
     its id and place; tests/test_wall_contact.py). ``make validate`` runs it at n = 60."""
     from tools.validation import validate
 
+    import json
+
     r = validate.dam_break("cpu", "smoke")
+    json.dumps(r, allow_nan=False)  # the validation writes it as results json
     assert r["impact"]["T"][-1] == pytest.approx(validate.DAM_IMPACT_END)
     assert r["runup_max"] > 1.5  # the surge did reach and climb the wall (z in units of a)
     assert r["impact_inside_solids"] == 0 and r["inside_solids"] == 0
