@@ -91,8 +91,8 @@ def test_sector_assignment_on_both_sides_of_a_bisector():
 
 def test_rotated_plate_nodes_are_mirror_images_across_its_faces():
     """A static plate turned 30 degrees takes its ghosts on the fluid's lattice: every site inside
-    it or less than dx/4 outside its faces (its skin), so that water and ghosts fill one lattice.
-    Sites inside, along its middle, have a node across each long face; skin sites one, across
+    it or less than dx/4 outside its faces (its contact layer), so that water and ghosts fill one lattice.
+    Sites inside, along its middle, have a node across each long face; contact-layer sites one, across
     their own face (the other face's water is more than R away); each node is the mirror image
     across its face and lies in that face's sector."""
     dx = 0.01
@@ -108,10 +108,10 @@ def test_rotated_plate_nodes_are_mirror_images_across_its_faces():
     s_along = (blk.ref - o) @ e1
     middle = (s_along > 4 * dx) & (s_along < 0.3 - 4 * dx)
     depth = np.max(poly.signed(blk.ref), axis=1)
-    inside, skin = depth < 0, (depth >= 0) & (depth < 0.25 * dx)
-    assert np.all(inside | skin)
-    assert np.all(count[middle & inside] == 2) and np.all(count[middle & skin] == 1)
-    assert skin.sum() > 0.1 * len(blk.ref)  # a turned face passes within dx/4 of many sites
+    inside, layer = depth < 0, (depth >= 0) & (depth < 0.25 * dx)
+    assert np.all(inside | layer)
+    assert np.all(count[middle & inside] == 2) and np.all(count[middle & layer] == 1)
+    assert layer.sum() > 0.1 * len(blk.ref)  # a turned face passes within dx/4 of many sites
     for g in range(len(blk.ref)):
         for k in range(4):
             f = blk.sector[g, k]
@@ -121,7 +121,7 @@ def test_rotated_plate_nodes_are_mirror_images_across_its_faces():
             p = blk.ref[g]
             assert blk.node[g, k] == pytest.approx(p - 2 * ((p - a) @ n) * n, abs=1e-12)
             assert int(np.argmax(poly.signed(blk.node[g, k])[0])) == f  # the node lies in its sector
-    # the ghosts are the fluid lattice's sites (origin 0), each once, and all the sites in the skin
+    # the ghosts are the fluid lattice's sites (origin 0), each once, and all the sites in the contact layer
     ij = blk.ref / dx - 0.5
     np.testing.assert_allclose(ij, np.round(ij), atol=1e-9)
     assert len(np.unique(np.round(ij).astype(int), axis=0)) == len(blk.ref)
@@ -175,7 +175,7 @@ def test_junction_images_fold_into_an_acute_corner(angle):
             slots = [k for k in range(4) if blk.sector[g, k] in (tip_face, ANY_SECTOR)]
             assert len(slots) == 1, f"ghost at {p} serves no node to the corner's sector"
             q = blk.node[g, slots[0]]
-            # in the water, or (a skin site's node, across its own face) less than dx/4 behind it
+            # in the water, or (a contact-layer site's node, across its own face) less than dx/4 behind it
             assert lay.in_fluid(q)[0] or poly.signed(q)[0].max() > -0.25 * dx
             if blk.sector[g, slots[0]] == tip_face:
                 assert int(np.argmax(poly.signed(q)[0])) == tip_face

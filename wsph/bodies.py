@@ -21,6 +21,7 @@ import numpy as np
 
 from .errors import InputError
 from .geometry import Polygon, common_area, lattice_in_box, line_intersection, segment_inside, wedge_image
+from .numerics import CONTACT_RANGE
 
 GHOST_MODES = ("auto", "multi", "classical")
 SLIP = ("free", "no")
@@ -59,28 +60,28 @@ class BodySpec:
         return self.polygon.min_width()
 
 
+def holds_site(b: BodySpec, p, dx: float) -> np.ndarray:
+    """Points of p (N, 2) that are body b's rather than the water's: inside it and, for a static
+    body, less than the wall contact's range (CONTACT_RANGE dx) outside its faces, its contact
+    layer. The contact pushes water out of that layer, so water at rest never starts in it; a static
+    body's ghosts take those lattice sites (docs/design.md, "Ghosts": placement)."""
+    lim = CONTACT_RANGE * dx if b.motion is None else 0.0
+    return np.max(b.polygon.signed(np.asarray(p, dtype=np.float64).reshape(-1, 2)), axis=1) < lim
+
+
 class Layout:
     """Geometry of a scene's solids and the fluid-region test used by every rule."""
-
-    #: a lattice site closer than SKIN dx outside a static body's face is the body's (a ghost), not
-    #: water: the wall contact acts within dx/4 of a face, so water at rest never starts in it
-    SKIN = 0.25
 
     def __init__(self, container: ContainerSpec | None, bodies: list, dx: float, r_cut: float):
         self.container, self.bodies, self.dx, self.R = container, list(bodies), dx, r_cut
         self.static = [b for b in self.bodies if b.motion is None]
-        self.skin = self.SKIN * dx
-
-    def in_skin(self, b: BodySpec, p) -> np.ndarray:
-        """Points of p (N, 2) inside static body b or less than ``skin`` outside its faces."""
-        return np.max(b.polygon.signed(np.asarray(p, dtype=np.float64).reshape(-1, 2)), axis=1) < self.skin
 
     def static_sites(self, b: BodySpec, origin) -> np.ndarray:
-        """The lattice sites that are static body b's: inside it or in its skin, inside the container
-        and not inside another static body."""
+        """The lattice sites that are static body b's (``holds_site``), inside the container and not
+        inside another static body."""
         lo, hi = b.polygon.vertices.min(axis=0) - self.dx, b.polygon.vertices.max(axis=0) + self.dx
         pts = lattice_in_box(lo, hi, self.dx, origin, what=f"the ghost lattice of body '{b.name}'")
-        pts = pts[self.in_skin(b, pts)]
+        pts = pts[holds_site(b, pts, self.dx)]
         if self.container is not None:
             pts = pts[self.container.polygon.contains(pts)]
         for o in self.static:
@@ -96,6 +97,12 @@ class Layout:
             if b is not skip:
                 ok &= ~np.all(b.polygon.signed(p) < 0, axis=1)
         return ok
+
+    def in_sector_fluid(self, q, b: BodySpec, j: int) -> bool:
+        """Point q is in the fluid region, outside body b and in b's sector j: where a node of a
+        ghost that serves sector j's water may lie."""
+        s = b.polygon.signed(q)[0]
+        return bool(self.in_fluid(q, skip=b)[0] and s.max() > 0 and int(np.argmax(s)) == j)
 
     def body_wet_faces(self, b: BodySpec) -> np.ndarray:
         poly = b.polygon
@@ -140,8 +147,7 @@ class Layout:
             aj, nj = body.polygon.a[j], body.polygon.normals[j]
             if line_intersection(face_a, face_n, aj, nj) is None:
                 continue
-            q = wedge_image(p, (face_a, face_n), (aj, nj),
-                            lambda q: self.in_fluid(q)[0] and int(np.argmax(body.polygon.signed(q)[0])) == j)
+            q = wedge_image(p, (face_a, face_n), (aj, nj), lambda q: self.in_sector_fluid(q, body, j))
             if q is not None:
                 nn = (q - p) / max(np.linalg.norm(q - p), 1e-30)
                 out.append((q, nn, int(j)))

@@ -5,8 +5,8 @@ The layout follows docs/design.md, "Ghosts":
 * the container's ghosts fill the lattice outside the fluid region within R of a
   wetted face, with one node: the mirror image across the nearest face, or the
   image through the corner point where the nearest point is a corner;
-* a static body's ghosts take the fluid lattice's sites inside it and in its skin (less
-  than dx/4 outside its faces), a moving body's a lattice of its own, within R of a wetted
+* a static body's ghosts take the fluid lattice's sites inside it and in its contact layer
+  (less than dx/4 outside its faces), a moving body's a lattice of its own, within R of a wetted
   face. ``ghosts="multi"``
   gives one node per sector whose fluid reaches the ghost within R (the mirror
   image across that face, paper eq. 10); ``"classical"`` one node across the
@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bodies import BodySpec, Layout
+from .bodies import BodySpec, Layout, holds_site
 from .geometry import body_lattice, lattice_in_box, line_intersection, mirror_across, wedge_image
 from .kernels.bodies import ANY_SECTOR
 from .kernels.ghosts import EMPTY_SLOT, NODE_SLOTS
@@ -100,7 +100,7 @@ def container_ghosts(lay: Layout, origin) -> GhostBlock:
 
 def body_ghosts(lay: Layout, bi: int, b: BodySpec, origin=(0.0, 0.0)) -> GhostBlock:
     """A body's ghosts. A static body's sit on the fluid's lattice (origin + (i + 1/2, j + 1/2) dx),
-    on the sites inside it and on those within ``Layout.skin`` outside its faces, so that fluid and
+    on the sites inside it and in its contact layer (``wsph.bodies.holds_site``), so that fluid and
     ghosts together fill one unbroken lattice whatever the body's orientation (docs/design.md,
     "Ghosts": the lattice). A moving body's sit on its own lattice, which moves with it."""
     poly, dx, R = b.polygon, lay.dx, lay.R
@@ -142,8 +142,7 @@ def body_ghosts(lay: Layout, bi: int, b: BodySpec, origin=(0.0, 0.0)) -> GhostBl
                     # the junction's fluid corner: across face j, then the container face, ... (as the
                     # container's ghosts under the body, ``Layout.junction_slots``)
                     q2 = wedge_image(p, (poly.a[j], poly.normals[j]), (cp.a[kc], cp.normals[kc]),
-                                     lambda q: lay.in_fluid(q, skip=b)[0] and int(np.argmax(poly.signed(q)[0])) == j
-                                     and poly.signed(q)[0].max() > 0)
+                                     lambda q: lay.in_sector_fluid(q, b, j))
                     if q2 is not None:
                         slots.append((q2, (q2 - p) / np.linalg.norm(q2 - p), sector))
         rows.append(slots)
@@ -157,7 +156,7 @@ def full_node_weights(container, bodies, node, sector, sector_body, numerics, or
                       chunk=4096) -> np.ndarray:
     """Per slot, the Shepard sum sum_j W(x_n - x_j) V_j at the point node[s] over the fluid lattice at
     rest, origin + (i + 1/2, j + 1/2) dx with V_j = dx^2, that fills the fluid region (inside the
-    container, outside every body and a static body's skin, moving ones at rest; only the slot's sector of a sector
+    container, outside every body and a static body's contact layer, moving ones at rest; only the slot's sector of a sector
     body) with no free surface: the reference of ``kernels.ghosts.wet_share``. 1 to 1e-6 for
     a point with a full disc; about (1 + erf(d/h)) / 2 for a point d from a flat wall (1/2 on it).
     node (S, 2), sector (S,), sector_body (S,); empty slots (EMPTY_SLOT) get 0. Vectorised over
@@ -183,8 +182,7 @@ def full_node_weights(container, bodies, node, sector, sector_body, numerics, or
             ok &= container.polygon.contains(flat).reshape(ok.shape)
         for bi, b in enumerate(bodies):
             sg = b.polygon.signed(flat)
-            lim = Layout.SKIN * dx if b.motion is None else 0.0  # a static body's skin is no water
-            ok &= (np.max(sg, axis=1) > lim).reshape(ok.shape)
+            ok &= ~holds_site(b, flat, dx).reshape(ok.shape)
             mine = (sector_body[sl] == bi + 1) & (sector[sl] >= 0)
             if mine.any():
                 best = np.argmax(sg, axis=1).reshape(ok.shape)

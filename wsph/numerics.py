@@ -17,6 +17,7 @@ from .errors import InputError
 DIFFUSION_FORMS = ("none", "mc", "delta", "hybrid")
 
 
+CONTACT_RANGE = 0.25  # d_c / dx: the wall contact acts on particles within dx/4 of a face
 SOLVER_DENSITY_BAND = 0.05  # |rho/rho0 - 1| beyond which a run stops, for flows without impacts
 IMPACT_BAND_MARGIN = 1.5    # the band over the water-hammer compression U / c0 of an impact at U
 
@@ -222,7 +223,7 @@ class Numerics:
         prm.drho_m = self.drho_m * self.rho0
         prm.eta2 = 0.01 * h**2
         prm.renorm_min_det = self.renorm_min_det
-        prm.contact_range = 0.25 * self.dx if self.wall_contact else 0.0
+        prm.contact_range = CONTACT_RANGE * self.dx if self.wall_contact else 0.0
         return prm
 
     def step_control(self):

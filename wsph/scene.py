@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .bodies import SLIP, BodySpec, ContainerSpec, Layout, check_solids
+from .bodies import SLIP, BodySpec, ContainerSpec, Layout, check_solids, holds_site
 from .errors import InputError
 from .geometry import Polygon, lattice_in_box
 from .limits import time_count
@@ -485,7 +485,7 @@ class Scene:
 
     def fluid_outside_solids(self, x, pack=False):
         """Keep the points of x (a block of the lattice, ``Scene.lattice``) outside every body and,
-        for a static body, outside its skin (``Layout.SKIN`` dx beyond its faces): those lattice
+        for a static body, outside its contact layer (``wsph.bodies.holds_site``): those lattice
         sites are the body's ghosts, so water and ghosts fill one lattice (docs/design.md, "Ghosts").
 
         pack: relax the points near body faces that are not lattice lines (tilted or off the
@@ -496,9 +496,8 @@ class Scene:
         """
         x = np.asarray(x, dtype=np.float64).reshape(-1, 2)
         keep = np.ones(len(x), bool)
-        skin = Layout.SKIN * self.dx
         for b in self.bodies:
-            keep &= np.max(b.polygon.signed(x), axis=1) > (skin if b.motion is None else 0.0)
+            keep &= ~holds_site(b, x, self.dx)
         block = x
         x = x[keep]
         if not pack or len(x) == 0 or not off_lattice_faces([b.polygon for b in self.bodies], self.dx):

@@ -138,25 +138,24 @@ def dam_break(device, size):
     dx = a / n
     scale = math.sqrt(2 * 9.81 / a)
     Ts, Zs, inside = [], [], 0
-    wall = time.time()
-    for k in range(1, 35):
-        T = 0.1 * k
-        sim.solver.advance_to(T / scale)
-        Ts.append(T)
-        d = sim.fluid()
-        Zs.append(surge_front(d, dx, a))
-        inside = max(inside, sim.particles_inside_solids(fluid=d))  # inside a solid or through a wall, most at once
-    # the surge hits the far wall (Z = 6 at about T = 4.3), runs up it and falls back: every 0.1 T
-    # to T = DAM_IMPACT_END, the particles inside or through a wall (a particle more than R
-    # through one stops the run with its id and place) and the run-up on the far wall
+    # after Martin & Moyce's span (T <= 3.4) the surge hits the far wall (Z = 6 at about T = 4.3),
+    # runs up it and falls back: every 0.1 T to T = DAM_IMPACT_END, the particles inside or through
+    # a wall (a particle more than R through one stops the run with its id and place) and the run-up
     impact = {"T": [], "runup": [], "inside": []}
-    for k in range(35, int(round(DAM_IMPACT_END * 10)) + 1):
+    wall = time.time()
+    for k in range(1, int(round(DAM_IMPACT_END * 10)) + 1):
         T = 0.1 * k
         sim.solver.advance_to(T / scale)
         d = sim.fluid()
-        impact["T"].append(T)
-        impact["runup"].append(runup(d, dx, a))
-        impact["inside"].append(sim.particles_inside_solids(fluid=d))
+        n_in = sim.particles_inside_solids(fluid=d)  # inside a solid or through a wall
+        if k < 35:
+            Ts.append(T)
+            Zs.append(surge_front(d, dx, a))
+            inside = max(inside, n_in)
+        else:
+            impact["T"].append(T)
+            impact["runup"].append(runup(d, dx, a))
+            impact["inside"].append(n_in)
     wall = time.time() - wall
     Ts, Zs = np.array(Ts), np.array(Zs)
     T_sim = np.interp(MM_Z, Zs, Ts)
