@@ -37,8 +37,12 @@ validate: $(STAMP)
 	$(PY) -m tools.validation.validate report --size full
 	@echo "report: $(CURDIR)/runs/validation/report.md"
 
+# the bench's JSON in runs/bench/, then its table and its ratio to the previous figures (BASELINE:
+# the ratios come where case, card and size match); README=README.md writes the table into the README
+BASELINE ?= docs/validation/bench_walls_latest.json
 bench: $(STAMP)
-	$(PY) -m tools.bench.bench
+	$(PY) -m tools.bench.bench --out runs/bench/bench.json
+	$(PY) -m tools.bench.table runs/bench/bench.json --baseline $(BASELINE) $(if $(README),--readme $(README),)
 
 clean:
 	rm -rf runs .pytest_cache

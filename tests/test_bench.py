@@ -78,3 +78,49 @@ def test_quick_profile_both_cases(tmp_path):
         assert pr["sum_ms_per_step"] == pytest.approx(sum(g["ms_per_step"] for g in groups.values()))
         assert positive(pr["eager_step_ms"]) and positive(pr["graph_step_ms"])
     assert "profile: walls" in stdout and "ghost MLS" in stdout
+
+
+def _bench(rows, commit="a" * 40):
+    return {"warp_version": "1.19.0", "date": "2026-12-20T00:00:00", "git": {"commit": commit, "dirty": False},
+            "command": "python -m tools.bench.bench", "results": rows}
+
+
+def _row(n, rate, device="cuda:0", name="NVIDIA H100 80GB HBM3"):
+    return {"case": "walls", "device": device, "device_name": name, "fluid_particles": n, "ghost_particles": n // 20,
+            "rate_lanes_per_particle": 1, "step_ms": 1e3 * n / rate, "particle_steps_per_s": rate,
+            "ns_per_particle_eval": 1e9 / (4 * rate), "bytes_per_particle": 140.0}
+
+
+def test_table_ratios_match_case_card_and_size():
+    from tools.bench import table
+
+    new = _bench([_row(79600, 2.0e8), _row(1297656, 4.0e8), _row(5000, 1e6, "cpu", "x86_64")])
+    old = _bench([_row(79650, 1.0e8), _row(1297656, 5.0e8, name="NVIDIA H200"), _row(4995962, 3.0e8)], "b" * 40)
+    rs = table.ratios(new, old)
+    # CUDA rows only (the run had a CUDA device); 80 k matches within 2 % of size, 1.3 M only on another card
+    assert [r["fluid_particles"] for r, _p, _q in rs] == [79600, 1297656]
+    assert rs[0][2] == pytest.approx(2.0) and rs[1][2] is None
+    md = table.markdown(new, old)
+    assert md.count("\n") == 3 and "| 2.00 |" in md and "(no row)" in md and "79 600" in md
+
+
+def test_table_replaces_only_the_readme_block(tmp_path):
+    from tools.bench import table
+
+    text = f"# title\n\nbefore\n{table.BEGIN}\nold table\n{table.END}\nafter\n"
+    once = table.replace_block(text, "new table")
+    assert once == f"# title\n\nbefore\n{table.BEGIN}\nnew table\n{table.END}\nafter\n"
+    assert table.replace_block(once, "new table") == once  # idempotent
+    with pytest.raises(SystemExit):
+        table.replace_block("no markers", "x")
+    res, base, readme = tmp_path / "r.json", tmp_path / "b.json", tmp_path / "README.md"
+    res.write_text(json.dumps(_bench([_row(79600, 2.0e8)])))
+    base.write_text(json.dumps(_bench([_row(79600, 1.6e8)], "b" * 40)))
+    readme.write_text(text)
+    proc = subprocess.run([sys.executable, "-m", "tools.bench.table", str(res), "--baseline", str(base), "--readme",
+                           str(readme), "--commit", "1234567"], cwd=REPO, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert "1.25 x the baseline" in proc.stdout
+    out = readme.read_text()
+    assert out.startswith("# title\n\nbefore\n") and out.endswith(f"{table.END}\nafter\n")
+    assert "commit 1234567" in out and "commit bbbbbbb" in out and "| 1.25 |" in out
