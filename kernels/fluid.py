@@ -20,6 +20,7 @@ H100, below about 160 k particles (``FluidSolver.RATE_THREADS``); above, the ext
 span searches and the partial sums' memory traffic cost more. On the CPU lanes = 1.
 """
 import functools
+import os
 
 import warp as wp
 
@@ -50,7 +51,8 @@ from .smoothing import grad_w_factor, kernel_w
 
 #: the two neighbour passes are compiled with fast math (approximate division and exp, ~2 ulp):
 #: they are arithmetic-bound on the GPU, and their float32 sums carry larger rounding anyway
-FAST_MATH = True
+#: (WSPH_FAST_MATH=0 compiles them without, to tell a device difference from fast math)
+FAST_MATH = os.environ.get("WSPH_FAST_MATH", "1") != "0"
 
 
 @wp.struct
