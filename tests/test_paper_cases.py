@@ -192,3 +192,27 @@ def test_paper_case_runs_take_numerics_options_and_keep_them(tmp_path, capsys):
     capsys.readouterr()
     assert pc.main(base[:-len(sets)] + ["--numerics", "cfl_acoustic=0.5"]) == 2
     assert "--numerics {'cfl_acoustic': 1.5}" in capsys.readouterr().err
+
+
+def test_a_resumed_paper_case_keeps_the_stopping_error_with_its_session(tmp_path):
+    """A paper case stopped by an error and resumed (after the cause was fixed) ends complete with
+    ``error`` null; the error stays in the record of the session it stopped."""
+    import json
+
+    from tools.validation import paper_cases as pc
+
+    sets = ["--set", "s=0.08", "--set", "dx=0.02", "--set", "L=1.6", "--set", "B=0.3", "--set", "depth=0.24",
+            "--set", "wall_top=0.4", "--set", "d2=0.08", "--set", "openings=0.08", "--set", "T=0.8",
+            "--set", "H=0.06"]
+    out = tmp_path / "bw"
+    base = ["run", "--case", "breakwater", "--device", "cpu", "--out", str(out), "--t-end", "0.06", "--segment", "0.03",
+            "--silent"]
+    assert pc.main(base + sets + ["--wall-limit", "0"]) == pc.EXIT_INCOMPLETE  # stops before its first segment
+    path = out / "summary.json"
+    summary = json.loads(path.read_text())
+    summary["error"] = "run stopped at t = 0.0 s: a stand-in for the error of the first session"
+    path.write_text(json.dumps(summary))
+    assert pc.main(base) == 0
+    done = json.loads(path.read_text())
+    assert done["complete"] is True and done["error"] is None and done["t"] == pytest.approx(0.06)
+    assert [s.get("error") for s in done["sessions"]] == [summary["error"], None]

@@ -47,10 +47,11 @@ file comes back from a device call): ``tar czf - OUT | split -b 15M - $OUT/run.t
 ``OUT/summary.json`` (written after every segment, ``complete`` true at the end)::
 
     case, scene (path), sets (the --set strings), params (every scene parameter), t_end [s],
-    complete (bool), error (str or null),
+    complete (bool), error (str or null: the error that stopped the latest session; a resumed session
+    moves it into the session it stopped),
     device (warp alias), device_name (warp's name of the device), warp, particles, dx [m], c0 [m/s],
     steps, t [s] (simulated time reached), wall_s (sum over the sessions), sessions: [{device,
-    device_name, t_start, t_stop, steps_start, steps_stop, wall_s}],
+    device_name, t_start, t_stop, steps_start, steps_stop, wall_s[, error]}],
     geometry: {bodies: {name: [[x, z], ...]}, container: [[x, z], ...], probes: {name: [x, z]},
                patches: {name: [x0, x1, z0, z1]}, gauges: {name: x}, figure_bounds: [x0, x1, z0, z1],
                still_water [m], dx [m]},
@@ -369,6 +370,9 @@ def cmd_run(args) -> int:
                 summary = json.load(f)
         else:  # killed during the first segment
             summary = _new_summary(plan, sim)
+        if summary.get("error") and summary["sessions"]:  # the error that stopped the last session is its own
+            summary["sessions"][-1]["error"] = summary["error"]
+        summary["error"] = None
         print(f"resuming {run_dir} at t = {sim.t:.4f} s ({sim.solver.step_count} steps)", file=sys.stderr, flush=True)
     else:
         plan, scene = make_plan(args)
