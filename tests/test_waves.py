@@ -233,3 +233,17 @@ def test_spectrum_bad_input():
         waves.spectrum(np.arange(10.0), np.zeros(9))
     with pytest.raises(ValueError):
         waves.spectrum(np.zeros(10), np.zeros(10))
+
+
+def test_zero_up_crossing_heights_of_a_record():
+    """Waves of heights 0.1, 0.2, 0.1 m (one period each, 1 s, sampled every 5 ms, the record starting
+    a tenth of a period before the first up-crossing, mean level 0.02 m, a dry sample) read back
+    within the sampling's error, H (1 - cos(pi dt / T)) < 1e-4 H; the last, unfinished wave is not
+    counted, nor is any in a record shorter than one wave."""
+    dt = 0.005
+    t = np.arange(-0.1, 4.0 - dt / 2, dt)
+    heights = np.array([0.1, 0.2, 0.1, 0.2])
+    eta = 0.02 + 0.5 * heights[np.clip((t // 1.0).astype(int), 0, 3)] * np.sin(2 * np.pi * t)
+    eta[300] = np.nan
+    assert waves.zero_up_crossing_heights(t, eta) == pytest.approx([0.1, 0.2, 0.1], abs=1e-4 * 0.2)
+    assert waves.zero_up_crossing_heights(t[:150], eta[:150]).size == 0

@@ -44,8 +44,12 @@ def __getattr__(name):
         from .simulation import Simulation
 
         return Simulation
+    if name == "sweep":  # wsph.sweeps imports Dask only when a sweep runs
+        from .sweeps import sweep
+
+        return sweep
     raise AttributeError(name)
 
 
 __all__ = ["InputError", "RunError", "Stopped", "OutputError", "Numerics", "Scene", "load_scene", "parse_sets",
-           "Simulation", "__version__"]
+           "Simulation", "sweep", "__version__"]

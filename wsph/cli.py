@@ -5,6 +5,7 @@
     wsph resume DIR [--t-end T] [--device D] [--quiet] [--scene PATH [--allow-scene-change]]
     wsph plot DIR [--groups G,G] [--times T,T] [--field p|rho|speed|u|w] [--limits full|robust] [--out D]
     wsph movie DIR [--field p|rho|speed|u|w] [--fps N] [--limits full|robust] [--format mp4|gif] [--out PATH]
+    wsph sweep SCENE --grid NAME=V1,V2,... [--grid ...] [--zip ...] [--set ...] --out SWEEP [--local N | --gpus [N] | --scheduler ADDRESS]
     wsph scenes                 the scenes that come with wsph (SCENE: a script's path or one's name)
     wsph info | wsph --version
 
@@ -15,7 +16,9 @@ interrupted (SIGINT, Ctrl-C), 143 terminated (SIGTERM, what a batch scheduler se
 time limit). On SIGINT or SIGTERM the run checkpoints its state between two steps and saves
 its outputs (``Simulation.request_stop``), so ``wsph resume DIR`` continues bitwise; a second
 signal while it does stops at once, from the newest checkpoint already written. Before the
-solver exists a signal ends the command at once, with one line.
+solver exists a signal ends the command at once, with one line. ``wsph sweep`` exits 0 when
+every point is done, 3 when one failed or was interrupted (SWEEP/summary.csv says why); a
+signal stops the sweep's cluster at once (its points resume at the next call).
 """
 from __future__ import annotations
 
@@ -298,6 +301,29 @@ def _parser(argv=None):
                     help="mp4 (needs ffmpeg) | gif (default: mp4 where matplotlib finds ffmpeg, else gif)")
     mv.add_argument("--out", default=None, metavar="PATH",
                     help="the file (.mp4 or .gif) or a folder for movie_<field>.<format> (default DIR/figures)")
+    sw = sub.add_parser("sweep", help="run every point of a grid of scene parameters as a run folder SWEEP/<point>/, "
+                                      "on a Dask cluster, with a table of results SWEEP/summary.csv")
+    sw.add_argument("scene", help="path to a scene script, or the name of a scene that comes with wsph")
+    sw.add_argument("--grid", action="append", metavar="NAME=V1,V2,...",
+                    help="a parameter's values (repeatable: the points are every combination)")
+    sw.add_argument("--zip", action="append", metavar="NAME=V1,V2,...",
+                    help="a parameter's values that advance together with the other --zip lists (one length)")
+    sw.add_argument("--set", action="append", metavar="NAME=VALUE", help="a scene parameter of every point")
+    sw.add_argument("--out", required=True, help="the sweep folder (a later call into it continues the sweep)")
+    sw.add_argument("--t-end", default=None, help="simulated end time [s] of every point (default: the scene's)")
+    where = sw.add_mutually_exclusive_group()
+    where.add_argument("--local", type=int, default=None, metavar="N",
+                       help="a LocalCluster of N worker processes (default on a machine without CUDA: one per core)")
+    where.add_argument("--gpus", nargs="?", const=True, default=None, type=int, metavar="N",
+                       help="one worker per GPU (N of them, default every visible one), each run on its worker's GPU "
+                            "(dask-cuda's LocalCUDACluster when installed; the default where CUDA is present)")
+    where.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                       help="an existing Dask cluster's scheduler (tcp://host:8786); its workers must see --out")
+    sw.add_argument("--device", default=None, help="cpu | cuda | cuda:N for the runs on CPU or --scheduler workers")
+    sw.add_argument("--no-usd", action="store_true", help="no particles.usd in the points' run folders")
+    sw.add_argument("--retry-failed", action="store_true",
+                    help="run the points that failed in an earlier call again (from their checkpoints)")
+    sw.add_argument("--quiet", action="store_true", help="no progress bar: one line per point that ends")
     sub.add_parser("scenes", help="list the scenes that come with wsph (run one by its name)")
     sub.add_parser("info", help="versions and devices")
     scene = _help_scene(list(sys.argv[1:] if argv is None else argv), r)
@@ -341,6 +367,75 @@ def _info():
         print(f"  device {d.alias}: {d.name}{extra}")
     if not wp.is_cuda_available():
         print(f"  cuda: none ({cuda_absent_reason() or 'Warp finds no CUDA device'})")
+
+
+class SweepProgress:
+    """The command line's view of a sweep's progress over its points (``wsph.sweep``'s
+    ``progress`` callback): a tqdm bar of the points ended when stderr is a terminal, else (or
+    with ``quiet``) one line per point that ends, with its status and wall time."""
+
+    def __init__(self, quiet: bool = False, terminal: bool | None = None):
+        self.quiet, self.bar = quiet, None
+        self.terminal = _is_terminal(sys.stderr) if terminal is None else terminal
+
+    @staticmethod
+    def line(row, ended, total) -> str:
+        text = f"[{ended}/{total}] {row['point']}: {row['status']}"
+        if row.get("wall_s") is not None:
+            text += f" in {_duration(row['wall_s'])} on {row.get('device') or '?'}"
+        if row.get("error"):
+            text += f": {row['error']}"
+        return text
+
+    def __call__(self, row, ended, total) -> None:
+        if self.quiet or not self.terminal:
+            print(self.line(row, ended, total), file=sys.stderr, flush=True)
+            return
+        if self.bar is None:
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=total, initial=ended - 1, unit="point", file=sys.stderr, dynamic_ncols=True,
+                            desc="sweep")
+        if row["status"] != "done":
+            self.bar.write(self.line(row, ended, total), file=sys.stderr)
+        self.bar.set_postfix_str(row["point"], refresh=False)
+        self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+def _sweep(args, argv, signals) -> int:
+    """``wsph sweep``: exit 0 when every point is done, 3 when a point failed or was interrupted
+    (the table says which and why), 2 on bad input (nothing run)."""
+    from .sweeps import parse_lists, sweep
+
+    display = SweepProgress(quiet=args.quiet)
+    try:
+        table = sweep(args.scene, grid=parse_lists(args.grid, "--grid"), zip=parse_lists(args.zip, "--zip"),
+                      out=args.out, sets=parse_sets(args.set), t_end=_positive_time(args.t_end), usd=not args.no_usd,
+                      local=args.local, gpus=args.gpus, scheduler=args.scheduler, device=args.device,
+                      retry_failed=args.retry_failed, progress=display,
+                      command=["wsph"] + list(argv if argv is not None else sys.argv[1:]))
+    except (_Signalled, KeyboardInterrupt) as e:
+        signals.quiet = True
+        display.close()
+        signum = getattr(e, "signum", signal.SIGINT)
+        print(f"wsph: sweep {_stop_words(signum)}; continue it with the same command (the points not done "
+              f"resume from their checkpoints)", file=sys.stderr)
+        return signals.exit_code(signum)
+    finally:
+        display.close()
+    done = sum(r["status"] == "done" for r in table)
+    print(f"sweep: {done} of {len(table)} point(s) done; table: {os.path.join(os.path.abspath(args.out), 'summary.csv')}")
+    bad = [r for r in table if r["status"] != "done"]
+    for r in bad:
+        print(f"wsph: point {r['point']} {r['status']}: {r['error']}", file=sys.stderr)
+    if any(r["status"] == "interrupted" for r in bad):
+        print("wsph: run the same command again to resume the interrupted points", file=sys.stderr)
+    return 3 if bad else 0
 
 
 def _summary(sim, record):
@@ -401,6 +496,8 @@ def _main(args, argv, signals) -> int:
             print(make_movie(args.folder, field=args.field, fps=args.fps, out=args.out, limits=args.limits,
                              fmt=args.fmt))
             return 0
+        if args.command == "sweep":
+            return _sweep(args, argv, signals)
         from .runtime import resolve_device, start_warp
 
         # Warp's banner, module-load lines and (without a GPU) its CUDA-driver warning are noise
@@ -411,19 +508,15 @@ def _main(args, argv, signals) -> int:
             return 0
         if getattr(args, "device", None) is not None:
             resolve_device(args.device)
-        from .scene import load_scene
         from .simulation import Simulation
 
         t_end = _positive_time(getattr(args, "t_end", None))
         if args.command == "run":
-            scene = load_scene(args.scene, _strings=parse_sets(args.set))
-            if t_end is not None:
-                scene.t_end = t_end
-            if args.no_usd:
-                scene.set_output(usd=False)
-            out = args.out or os.path.join("runs", scene.name)
-            sim = Simulation(scene, device=args.device, out=out, overwrite=args.overwrite, order_seed=args.order_seed,
-                             command=["wsph"] + list(argv if argv is not None else sys.argv[1:]))
+            out = args.out
+            sim = Simulation.from_script(args.scene, parse_sets(args.set), t_end=t_end, usd=not args.no_usd,
+                                         device=args.device, out=out, overwrite=args.overwrite,
+                                         order_seed=args.order_seed,
+                                         command=["wsph"] + list(argv if argv is not None else sys.argv[1:]))
         else:
             sim = Simulation.resume(args.folder, device=args.device, t_end=t_end, scene=args.scene,
                                     allow_scene_change=args.allow_scene_change)

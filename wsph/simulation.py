@@ -218,6 +218,22 @@ class Simulation:
         }
 
     @classmethod
+    def from_script(cls, script, sets=None, t_end=None, usd=True, device=None, out=None, overwrite=False,
+                    order_seed=None, command=None) -> "Simulation":
+        """A new run of a scene script as ``wsph run`` makes it: the scene built from ``script``
+        (a path or the name of a scene that comes with wsph) with ``sets`` ({name: text}, the
+        ``--set`` values, converted to each parameter's type), ``t_end`` [s] (``--t-end``),
+        without particles.usd when ``usd`` is False (``--no-usd``), into the run folder ``out``
+        (None: runs/<scene name>). ``wsph sweep`` starts each of its points through this too."""
+        scene = load_scene(script, _strings=dict(sets or {}))
+        if t_end is not None:
+            scene.t_end = t_end
+        if not usd:
+            scene.set_output(usd=False)
+        out = out if out is not None else os.path.join("runs", scene.name)
+        return cls(scene, device=device, out=out, overwrite=overwrite, order_seed=order_seed, command=command)
+
+    @classmethod
     def from_config(cls, path, device=None, out=None, overwrite=False) -> "Simulation":
         """Re-create the run described by a config.json (a new run: same scene, params, device),
         from the scene copy beside it when there is one (checked against its recorded sha256)."""

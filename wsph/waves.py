@@ -220,3 +220,23 @@ def spectrum(t, eta):
     if n % 2 == 0:
         amp[-1] *= 0.5
     return np.fft.rfftfreq(n, d), amp
+
+
+def zero_up_crossing_heights(t, eta):
+    """The individual wave heights of a gauge record eta(t) by the zero-up-crossing method
+    (Goda, Random Seas and Design of Maritime Structures, 3rd ed. 2010, sec. 2.1): the zero is
+    the record's mean level; a wave runs from one up-crossing (eta - mean < 0 at one sample,
+    >= 0 at the next) to the next one, and its height is the highest minus the lowest elevation
+    in between, H_i = max eta - min eta over [t_i, t_(i+1)). Samples that are not finite (a dry
+    gauge) are dropped. Returns the heights in the record's order (empty: fewer than two
+    up-crossings, less than one whole wave)."""
+    t, eta = np.asarray(t, dtype=float).ravel(), np.asarray(eta, dtype=float).ravel()
+    if t.size != eta.size:
+        raise ValueError("t and eta must have the same length")
+    keep = np.isfinite(t) & np.isfinite(eta)
+    eta = eta[keep]
+    if eta.size < 3:
+        return np.zeros(0)
+    d = eta - eta.mean()
+    up = np.flatnonzero((d[:-1] < 0.0) & (d[1:] >= 0.0)) + 1  # first sample of each wave
+    return np.array([eta[a:b].max() - eta[a:b].min() for a, b in zip(up[:-1], up[1:])])
