@@ -26,6 +26,7 @@ import pytest
 
 from wsph import cli
 from wsph.errors import InputError
+from wsph.plot import plot_sweep
 from wsph.run_folder import RunFolder
 from wsph.sweeps import parse_lists, plan_points, point_name, sweep
 
@@ -75,6 +76,18 @@ def test_a_2x2_grid_on_two_workers_gives_four_rows_of_hydrostatics(tmp_path):
     assert float(rows[3]["loads.block.Fz_max"]) == table[3]["loads.block.Fz_max"]  # repr: exact round trip
     plan = json.loads((out / "sweep.json").read_text())
     assert plan["format"] == "wsph sweep 1" and plan["plan"]["grid"] == {"H": ["0.32", "0.4"], "L": ["0.8", "1.2"]}
+    # wsph plot SWEEP: the table's measurement against the first grid parameter, a line per L
+    plots = plot_sweep(str(out), y="loads.block.Fz_max")
+    info = plots.info[plots[0]]
+    assert plots[0] == str(out / "figures" / "sweep_loads.block.Fz_max.png") and os.path.isfile(plots[0])
+    assert info["x"] == "H" and info["points"] == 4
+    assert info["series"] == {f"L = {L:g}": [(H, next(r["loads.block.Fz_max"] for r in table if (r["H"], r["L"]) == (H, L)))
+                                             for H in (0.32, 0.4)] for L in (0.8, 1.2)}
+    with pytest.raises(InputError, match="H, T and a depth"):
+        plot_sweep(str(out), x="H/L")
+    assert cli.main(["plot", str(out)]) == 0
+    assert sorted(os.listdir(out / "figures")) == sorted(
+        f"sweep_{k}.png" for k in ("loads.block.Fz_max", "loads.total.Fx_max", "pressure.max"))  # 0.1 s: no whole wave
     # a second call with the same plan runs nothing: the rows come back as they were
     again = sweep(TANK, grid={"H": ["0.32", "0.4"], "L": ["0.8", "1.2"]}, out=str(out), local=2, usd=False)
     assert [r["point"] for r in again] == [r["point"] for r in table]
@@ -121,7 +134,7 @@ def test_a_killed_worker_leaves_a_point_that_the_next_call_resumes_bitwise(tmp_p
     result, failure = {}, []
 
     with dask.config.set({"distributed.scheduler.allowed-failures": 0}), \
-            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
+            LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                          silence_logs=50) as cluster:
         def call():
             try:

@@ -4,6 +4,7 @@
     wsph run SCENE --help       the scene's parameters, their defaults and what they mean
     wsph resume DIR [--t-end T] [--device D] [--quiet] [--scene PATH [--allow-scene-change]]
     wsph plot DIR [--groups G,G] [--times T,T] [--field p|rho|speed|u|w] [--limits full|robust] [--out D]
+    wsph plot SWEEP [--x COLUMN|H/L] [--y COLUMN,COLUMN] [--out D]   a sweep's table, measurement against parameter
     wsph movie DIR [--field p|rho|speed|u|w] [--fps N] [--limits full|robust] [--format mp4|gif] [--out PATH]
     wsph sweep SCENE --grid NAME=V1,V2,... [--grid ...] [--zip ...] [--set ...] --out SWEEP [--local N | --gpus [N] | --scheduler ADDRESS]
     wsph scenes                 the scenes that come with wsph (SCENE: a script's path or one's name)
@@ -289,6 +290,12 @@ def _parser(argv=None):
                     help="colour limits, the same for every snapshot: full (the field's min/max over every "
                          "frame) | robust (its 1st-99th percentiles) (default full)")
     pl.add_argument("--out", default=None, help="folder for the figures (default DIR/figures)")
+    pl.add_argument("--x", default=None, metavar="COLUMN",
+                    help="a sweep folder (`wsph sweep`): the x-axis, a column of its summary.csv or H/L, the wave "
+                         "steepness (default H/L where the points have H, T and a depth, else the first grid parameter)")
+    pl.add_argument("--y", default=None, metavar="COLUMN,COLUMN",
+                    help="a sweep folder: the measurements drawn, one figure each (default: loads.total.Fx_max, "
+                         "pressure.max and the gauges' H_max, those the table has)")
     mv = sub.add_parser("movie", help="an animation of a run folder's particle frames, one frame each, with "
                                       "wsph plot's colour limits (DIR/figures/movie_<field>.mp4, or .gif without ffmpeg)")
     mv.add_argument("folder", help="the run folder (written by `wsph run`)")
@@ -484,8 +491,13 @@ def _main(args, argv, signals) -> int:
             _list_scenes()
             return 0
         if args.command == "plot":  # no warp: the run folder's files only
-            from .plot import plot_run
+            from .plot import plot_run, plot_sweep
+            from .sweeps import is_sweep_folder
 
+            if is_sweep_folder(args.folder):
+                for path in plot_sweep(args.folder, x=args.x, y=args.y, out=args.out):
+                    print(path)
+                return 0
             for path in plot_run(args.folder, groups=args.groups, times=args.times, field=args.field,
                                  out=args.out, limits=args.limits):
                 print(path)

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import warnings
 from typing import Sequence
 
@@ -30,7 +31,7 @@ from .output.probes_csv import read_probe_csv
 from .output.vtk import read_pvd, read_vtp
 from .run_folder import PROBE_GROUPS, PROBE_MOMENT_UNIT, PROBE_UNITS, RunFolder, RunFolderWarning
 
-__all__ = ["plot_run", "Plots", "GROUP_LABELS", "LOAD_LABELS", "amplitude_spectrum", "colour_limits", "open_run",
+__all__ = ["plot_run", "plot_sweep", "Plots", "GROUP_LABELS", "LOAD_LABELS", "amplitude_spectrum", "colour_limits", "open_run",
            "read_frames", "frame_values", "SnapshotView"]
 
 #: probe group -> y-axis label with its unit (``wsph.run_folder.PROBE_UNITS``)
@@ -434,3 +435,125 @@ def plot_run(run_dir, groups=None, times=None, field: str = "p", out=None, limit
         plots.add(path, kind="snapshot", field=field, t=t, frame=frames[i][1], vmin=vmin, vmax=vmax,
                   limits=limits, outlines=view.scene is not None)
     return plots
+
+
+# -- a sweep's table ------------------------------------------------------------------------------
+#: the x-axis ``plot_sweep`` computes instead of reading it from the table: the wave steepness H/L,
+#: L the linear-theory wavelength of period T in the still-water depth (``wsph.waves.wavelength``)
+STEEPNESS = "H/L"
+DEPTH_PARAMETERS = ("depth", "h")  # the still-water depth's name in the scenes' parameters
+
+
+def _steepness(params: dict) -> float:
+    """H/L of a point's parameters (its run's config.json params), NaN where it has no H, T or depth."""
+    from .waves import wavelength
+
+    depth = next((params[k] for k in DEPTH_PARAMETERS if isinstance(params.get(k), (int, float))), None)
+    H, T = params.get("H"), params.get("T")
+    if depth is None or not all(isinstance(v, (int, float)) for v in (H, T)):
+        return math.nan
+    return float(H) / float(wavelength(float(T), float(depth)))
+
+
+def plot_sweep(sweep_dir, x=None, y=None, out=None) -> Plots:
+    """Draw a sweep folder's table (``wsph.sweeps``): one figure per measurement ``y`` (a column of
+    summary.csv, or several, comma-separated; default: loads.total.Fx_max, the largest pressure and
+    each gauge's largest wave height, those the table has a number for) against ``x`` (a column, or "H/L": the
+    wave steepness from each point's H, T and depth; default "H/L" where the points have them, else
+    the first grid parameter), one line per combination of the other grid parameters, into ``out``
+    (default SWEEP/figures/sweep_<y>.png). Only the points done are drawn."""
+    from .sweeps import PLAN, is_sweep_folder, read_table
+
+    path = os.path.abspath(os.fspath(sweep_dir))
+    if not is_sweep_folder(path):
+        raise InputError(f"{path} is not a wsph sweep folder (no {PLAN})")
+    try:
+        import matplotlib  # noqa: F401
+    except ImportError:
+        raise InputError("wsph plot needs matplotlib (pip install matplotlib)") from None
+    import json
+
+    with open(os.path.join(path, PLAN), encoding="utf-8") as f:
+        plan = json.load(f)
+    params = list(plan["plan"]["grid"]) + list(plan["plan"]["zip"])
+    rows = read_table(path)
+    done = [r for r in rows if r.get("status") == "done"]
+    if not done:
+        raise InputError(f"{path}: no point of the sweep is done yet: nothing to draw")
+    full = {}
+    for r in done:  # every parameter of the point, as its run resolved them (depth for H/L)
+        cfg_path = os.path.join(path, r["point"], "config.json")
+        try:
+            from .run_folder import read_config_file
+
+            full[r["point"]] = {**read_config_file(cfg_path).get("params", {}), **{k: r[k] for k in params}}
+        except (OSError, ValueError):
+            full[r["point"]] = {k: r[k] for k in params}
+    if x is None:
+        x = STEEPNESS if all(math.isfinite(_steepness(p)) for p in full.values()) else params[0]
+    if x == STEEPNESS:
+        xs = {n: _steepness(p) for n, p in full.items()}
+        if not all(math.isfinite(v) for v in xs.values()):
+            raise InputError(f"--x {STEEPNESS}: the points need the parameters H, T and a depth "
+                             f"({' or '.join(DEPTH_PARAMETERS)})")
+        along = "H"
+    else:
+        if not all(isinstance(r.get(x), (int, float)) for r in done):
+            raise InputError(f"--x {x}: not a numeric column of the sweep's table (columns: "
+                             f"{', '.join(k for k in done[0] if isinstance(done[0][k], (int, float)))})")
+        xs = {r["point"]: float(r[x]) for r in done}
+        along = x
+    if y is None:
+        wanted = ["loads.total.Fx_max", "pressure.max"] + sorted(k for k in done[0] if re.fullmatch(r"gauges\..+\.H_max", k))
+        ys = [k for k in wanted if any(isinstance(r.get(k), (int, float)) and math.isfinite(r[k]) for r in done)]
+        if not ys:
+            raise InputError(f"{path}: the table has no loads, pressures or gauges to draw; name a column with --y")
+    else:
+        ys = [s.strip() for s in str(y).split(",") if s.strip()]
+        for k in ys:
+            if not all(isinstance(r.get(k), (int, float)) for r in done):
+                raise InputError(f"--y {k}: not a numeric column of the sweep's table")
+    others = [p for p in params if p != along]
+    lines = {}
+    for r in done:
+        lines.setdefault(tuple(r[p] for p in others), []).append(r)
+    out = os.path.abspath(os.fspath(out)) if out is not None else os.path.join(path, "figures")
+    os.makedirs(out, exist_ok=True)
+    scene = os.path.splitext(os.path.basename(plan.get("scene", "sweep")))[0]
+    failed = len(rows) - len(done)
+    plots = Plots()
+    for k in ys:
+        fig = _figure(6.4, 4.2)
+        ax = fig.add_subplot(1, 1, 1)
+        drawn = {}
+        for key, rs in sorted(lines.items(), key=lambda kv: str(kv[0])):
+            rs = sorted(rs, key=lambda r: xs[r["point"]])
+            label = ", ".join(f"{p} = {v:g}" if isinstance(v, (int, float)) else f"{p} = {v}"
+                              for p, v in zip(others, key)) or None
+            drawn[label] = [(xs[r["point"]], r[k]) for r in rs]
+            ax.plot(*zip(*drawn[label]), marker="o", label=label)
+        ax.set_xlabel("wave steepness H/L (linear theory)" if x == STEEPNESS else x)
+        ax.set_ylabel(_sweep_label(k))
+        ax.grid(True, alpha=0.3)
+        ax.set_title(f"{scene}: {len(done)} point(s)" + (f", {failed} not done" if failed else ""), fontsize="medium")
+        _legend(ax, len(lines) if others else 0)
+        file = os.path.join(out, f"sweep_{re.sub(r'[^A-Za-z0-9._=-]', '-', k)}.png")
+        _save(fig, file)
+        plots.add(file, kind="sweep", x=x, y=k, lines=len(lines), points=len(done), series=drawn)
+    return plots
+
+
+def _sweep_label(column: str) -> str:
+    """An axis label with the unit of a sweep table's column."""
+    parts = column.split(".")
+    if parts[0] == "loads":
+        unit = PROBE_MOMENT_UNIT if parts[-1].startswith("My") else PROBE_UNITS["loads"]
+        what = {"Fx": "horizontal load", "Fz": "vertical load", "My": "moment"}.get(parts[-1].split("_")[0], "load")
+        body = "all loaded bodies" if parts[1] == "total" else parts[1]
+        return f"{'largest' if parts[-1].endswith('max') else 'least'} {what}, {body} [{unit}]"
+    if parts[0] in PROBE_UNITS and parts[-1] in ("max", "H_max", "H_mean", "eta_max"):
+        if parts[0] == "gauges":
+            return {"H_max": f"largest wave height at {parts[1]} [m]", "H_mean": f"mean wave height at {parts[1]} [m]",
+                    "eta_max": f"highest elevation at {parts[1]} [m]"}[parts[-1]]
+        return f"largest {GROUP_LABELS[parts[0]]}"
+    return column

@@ -497,7 +497,7 @@ def _cluster(local=None, gpus=None, scheduler=None, device=None, n_points=1):
         with client:
             yield client, None, f"the cluster at {scheduler}"
         return
-    kw = dict(threads_per_worker=1, dashboard_address=None, silence_logs=40)
+    kw = dict(threads_per_worker=1, dashboard_address=":0", silence_logs=50)  # ":0": any free port; dask logs only its critical errors
     if gpus is not None and gpus is not False:
         have = _gpu_count()
         n = have if gpus is True else int(gpus)
