@@ -376,7 +376,14 @@ def write_table(folder: str, rows: list, params: list) -> None:
         import pyarrow.parquet as pq
     except ImportError:
         return
-    table = pa.Table.from_pylist([{c: r.get(c) for c in cols} for r in rows])
+    records = [{c: r.get(c) for c in cols} for r in rows]
+    try:
+        table = pa.Table.from_pylist(records)
+    except (pa.ArrowInvalid, pa.ArrowTypeError):  # a column of several types (a parameter given as text and
+        kinds = {c: {type(r[c]) for r in records if r[c] is not None} for c in cols}  # number): as text
+        mixed = [c for c, k in kinds.items() if len(k - {int, float}) and len(k) > 1]
+        table = pa.Table.from_pylist([{c: (_csv_cell(v) if c in mixed and v is not None else v) for c, v in r.items()}
+                                      for r in records])
     sink = pa.BufferOutputStream()
     pq.write_table(table, sink)
     atomic_write_bytes(os.path.join(folder, SUMMARY_PARQUET), sink.getvalue().to_pybytes())
@@ -524,8 +531,8 @@ def _cluster(local=None, gpus=None, scheduler=None, device=None, n_points=1):
 
 
 def _default_gpus(device, local, scheduler) -> bool:
-    """No cluster named: one worker per GPU where CUDA is here and --device does not say cpu."""
-    if local is not None or scheduler is not None or (device is not None and not str(device).startswith("cuda")):
+    """No cluster named: one worker per GPU where CUDA is here and --device is not given or "cuda"."""
+    if local is not None or scheduler is not None or device not in (None, "cuda"):
         return False
     return _gpu_count() > 0
 
@@ -554,8 +561,10 @@ def sweep(scene, grid=None, zip=None, out=None, sets=None, t_end=None, usd=True,
     _require_dask()
     if gpus is None and _default_gpus(device, local, scheduler):
         gpus = True
-    if device is not None and gpus not in (None, False):
-        raise InputError("--device and --gpus: with --gpus every run takes its worker's GPU")
+    if gpus not in (None, False):
+        if device not in (None, "cuda"):
+            raise InputError(f"--device {device} and --gpus: with --gpus every run takes its worker's GPU")
+        device = None
     if device is not None:
         from .runtime import resolve_device
 
