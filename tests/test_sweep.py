@@ -237,3 +237,20 @@ def test_import_wsph_does_not_import_dask():
     code = "import sys, wsph, wsph.sweeps; wsph.sweep; assert 'dask' not in sys.modules and 'distributed' not in sys.modules"
     r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
+
+
+def test_the_gpu_timing_tool_runs_the_same_points_on_one_and_two_workers(tmp_path):
+    """tools/bench/sweep_gpus on CPU workers (--local): both sweeps run every point to its end, and
+    the JSON holds both walls, their ratio and the devices."""
+    from tools.bench import sweep_gpus
+
+    out = tmp_path / "sweep_gpus.json"
+    assert sweep_gpus.main(["--local", "--scene", TANK, "--grid", "H=0.32,0.4", "--set", "t_end=0.05",
+                            "--t-end", "0.05", "--out", str(out)]) == 0
+    r = json.loads(out.read_text())
+    assert r["points"] == ["H=0.32", "H=0.4"] and [x["workers"] for x in r["runs"]] == [1, 2]
+    for run in r["runs"]:
+        assert [(p["point"], p["status"], p["device"]) for p in run["points"]] == [("H=0.32", "done", "cpu"),
+                                                                                   ("H=0.4", "done", "cpu")]
+        assert run["wall_s"] >= max(p["wall_s"] for p in run["points"])
+    assert r["speedup"] == r["runs"][0]["wall_s"] / r["runs"][1]["wall_s"] and r["devices"]

@@ -1,7 +1,8 @@
 """A sweep's wall time on one GPU and on two: the same points, one after the other in one call.
 
-The points (default: the perforated breakwater at dx = 0.01 m over H = 0.08, 0.1 m and T = 1.0, 1.2 s,
-3 s of simulated time each, no USD) run with ``wsph.sweep`` twice, into two fresh sweep folders:
+The points (default: the perforated breakwater at its paper resolution, dx = s/4 = 4.5 mm, about
+80 000 particles, over H = 0.08, 0.1 m and T = 1.0, 1.2 s, 3 s of simulated time each, no USD: about
+40 s a point on an H100, from the paper case's 127.5 s for 10 s) run with ``wsph.sweep`` twice, into two fresh sweep folders:
 with one worker on one GPU (``gpus=1``) and with one worker per GPU on two (``gpus=2``), so the ratio
 of the two walls is what a second GPU buys a sweep (ideal: 2 for an even number of equal points).
 Before either, one short run of the first point compiles the kernels into Warp's cache in this
@@ -33,7 +34,7 @@ import time
 
 DEFAULT_SCENE = "perforated_breakwater"
 DEFAULT_GRID = ["H=0.08,0.1", "T=1.0,1.2"]
-DEFAULT_SETS = ["dx=0.01", "probe_every=0.01", "output_every=0.5"]
+DEFAULT_SETS = ["output_every=0.5"]
 DEFAULT_T_END = 3.0
 
 
