@@ -129,7 +129,7 @@ def test_a_killed_worker_leaves_a_point_that_the_next_call_resumes_bitwise(tmp_p
 
     from wsph.simulation import Simulation
 
-    sets = {"n": 12, "t_end": 2.0, "box": 6, "checkpoint_every": 0.1, "figures": 0, "probe_every": 0.02}
+    sets = {"n": 12, "t_end": 1.0, "box": 6, "checkpoint_every": 0.1, "figures": 0, "probe_every": 0.02}
     out = tmp_path / "sw"
     result, failure = {}, []
 
@@ -167,11 +167,11 @@ def test_a_killed_worker_leaves_a_point_that_the_next_call_resumes_bitwise(tmp_p
     by = {r["point"]: r for r in result["table"]}
     assert by[other]["status"] == "done"
     assert by[killed]["status"] == "interrupted" and "worker" in by[killed]["error"], by[killed]
-    assert by[killed].get("t", 0.0) < 2.0
+    assert by[killed].get("t", 0.0) < 1.0
 
     table = sweep(DROP, grid={"A0": [1.0, 0.9]}, sets=sets, out=str(out), usd=False, local=1, device="cpu")
     by = {r["point"]: r for r in table}
-    assert by[killed]["status"] == "done" and by[killed]["resumed"] is True and by[killed]["t"] == 2.0
+    assert by[killed]["status"] == "done" and by[killed]["resumed"] is True and by[killed]["t"] == 1.0
     assert by[other] == {r["point"]: r for r in result["table"]}[other]  # not run again
 
     ref = tmp_path / "ref"
