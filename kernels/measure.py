@@ -1,4 +1,11 @@
-"""Measurements at output/probe times: MLS pressure at points, Shepard sums, patch means."""
+"""Measurements at probe times: MLS pressure at points, Shepard sums, patch means.
+
+Each sampling kernel writes one row of a ring buffer on the device (docs/design.md, "Outputs off
+the critical path"): it runs inside every step (in the step's CUDA graph) and returns at once
+unless ``probe_schedule`` has found the step to start on a probe time (``due[0] != 0``); then it
+writes row ``row[0]`` of its ring (rows of the group's columns, flattened). A direct sample
+(``wsph.measure.Measurements.sample``) is the same kernels on a one-row ring with due = 1.
+"""
 import warp as wp
 
 # forward-only solver kernels: no adjoint code (half the compile time)
@@ -28,6 +35,8 @@ def pressure_at_points(
     min_det_ratio: float,
     min_wet_weight: wp.array(dtype=float),
     wall_estimate: wp.array(dtype=wp.int32),
+    due: wp.array(dtype=wp.int32),
+    row: wp.array(dtype=wp.int32),
     p_out: wp.array(dtype=float),
     mode_out: wp.array(dtype=wp.int32),
 ):
@@ -46,20 +55,25 @@ def pressure_at_points(
     out of the water, MLS would extrapolate the hydrostatic field into suction. The threshold is
     per point, a share of the sum the point gets in water at rest that fills its region
     (``wsph.measure.Measurements.MIN_WET_SHARE``): about 1/2 on a wetted face, theta / 2 pi in a
-    corner of angle theta."""
+    corner of angle theta.
+
+    Writes p_out[row[0] * n + k] (n points: the ring's row) when due[0] != 0."""
+    if due[0] == 0:
+        return
     k = wp.tid()
+    at = row[0] * ref.shape[0] + k
     xp = ref[k] + solids.offset[body[k]]
     sums = mls_sums(xp, cells, x, u, rho, mass, sector_body[k], sector[k], solids, prm, 0, 1)
     res = mls_solve(sums, min_neighbours, min_det_ratio)
     if res.weight < min_wet_weight[k]:
-        p_out[k] = 0.0
+        p_out[at] = 0.0
         mode_out[k] = MODE_DRY
     elif wall_estimate[k] != 0:
         a = sums.a  # a[0, 1], a[0, 2]: sum W V (x_j - x_w)
-        p_out[k] = (sums.bp[0] - prm.rho0 * (prm.gravity[0] * a[0, 1] + prm.gravity[1] * a[0, 2])) / a[0, 0]
+        p_out[at] = (sums.bp[0] - prm.rho0 * (prm.gravity[0] * a[0, 1] + prm.gravity[1] * a[0, 2])) / a[0, 0]
         mode_out[k] = MODE_SHEPARD
     else:
-        p_out[k] = res.p
+        p_out[at] = res.p
         mode_out[k] = res.mode
 
 
@@ -72,11 +86,16 @@ def shepard_sum(
     points: wp.array(dtype=wp.vec2),
     solids: Solids,
     prm: FluidParams,
+    due: wp.array(dtype=wp.int32),
+    row: wp.array(dtype=wp.int32),
     out: wp.array(dtype=float),
 ):
-    """S(x) = sum_j W(x - x_j) V_j: 1 inside the fluid, 1/2 on a flat free surface, 0 outside."""
+    """S(x) = sum_j W(x - x_j) V_j: 1 inside the fluid, 1/2 on a flat free surface, 0 outside.
+    Writes out[row[0] * n + k] when due[0] != 0."""
+    if due[0] == 0:
+        return
     k = wp.tid()
-    out[k] = shepard_weight(points[k], cells, x, rho, mass, -1, ANY_SECTOR, solids, prm)[0]
+    out[row[0] * points.shape[0] + k] = shepard_weight(points[k], cells, x, rho, mass, -1, ANY_SECTOR, solids, prm)[0]
 
 
 @wp.kernel
@@ -85,14 +104,67 @@ def patch_sums(
     rho: wp.array(dtype=float),
     boxes: wp.array(dtype=wp.vec4),
     prm: FluidParams,
+    due: wp.array(dtype=wp.int32),
+    row: wp.array(dtype=wp.int32),
     sums: wp.array(dtype=float),
     counts: wp.array(dtype=wp.int32),
 ):
-    """Sum and count of fluid pressure inside each box (xmin, xmax, zmin, zmax) (patch pressure)."""
+    """Sum and count of fluid pressure inside each box (xmin, xmax, zmin, zmax) (patch pressure),
+    added to row row[0] of sums and counts (cleared by ``probe_schedule``) when due[0] != 0."""
+    if due[0] == 0:
+        return
     i = wp.tid()
     xi = x[i]
-    for b in range(boxes.shape[0]):
+    nb = boxes.shape[0]
+    for b in range(nb):
         box = boxes[b]
         if xi[0] >= box[0] and xi[0] <= box[1] and xi[1] >= box[2] and xi[1] <= box[3]:
-            wp.atomic_add(sums, b, state_equation(rho[i], prm))
-            wp.atomic_add(counts, b, 1)
+            wp.atomic_add(sums, row[0] * nb + b, state_equation(rho[i], prm))
+            wp.atomic_add(counts, row[0] * nb + b, 1)
+
+
+@wp.kernel
+def probe_schedule(
+    time: wp.array(dtype=wp.float64),
+    t_stop: wp.array(dtype=wp.float64),
+    times: wp.array(dtype=wp.float64),
+    n_times: wp.array(dtype=wp.int32),
+    next_time: wp.array(dtype=wp.int32),
+    capacity: int,
+    total: wp.array(dtype=wp.int64),
+    due: wp.array(dtype=wp.int32),
+    row: wp.array(dtype=wp.int32),
+    ring_t: wp.array(dtype=wp.float64),
+    patch_sums: wp.array(dtype=float),
+    patch_counts: wp.array(dtype=wp.int32),
+    n_patches: int,
+    step_stop: wp.array(dtype=wp.float64),
+):
+    """At the start of a step (the state sorted at time t): is t the next probe time?
+
+    The probe times ``times[next_time[0] .. n_times[0])`` (float64, increasing) are hit exactly,
+    because ``step_stop`` = min(t_stop, the next probe time after this one) is the stop time the
+    step's dt is clipped to (``kernels.reduce.choose_time_step``). On a probe time: due = 1, the
+    ring row ``total % capacity`` is taken (its time written, its patch sums cleared) and
+    ``total`` counts the sample; else due = 0 and the sampling kernels of this step return at once."""
+    t = time[0]
+    k = next_time[0]
+    n = n_times[0]
+    d = int(0)
+    if k < n and t >= times[k]:
+        d = 1
+        r = int(total[0] % wp.int64(capacity))
+        row[0] = r
+        ring_t[r] = t
+        total[0] = total[0] + wp.int64(1)
+        for b in range(n_patches):
+            patch_sums[r * n_patches + b] = 0.0
+            patch_counts[r * n_patches + b] = 0
+        while k < n and times[k] <= t:
+            k += 1
+        next_time[0] = k
+    due[0] = d
+    stop = t_stop[0]
+    if k < n and times[k] < stop:
+        stop = times[k]
+    step_stop[0] = stop

@@ -337,7 +337,7 @@ def test_disk_full_while_writing_a_checkpoint_the_log_or_a_probe_row(target, tmp
 
     out = tmp_path / target
     fsync = atomic._fsync_file
-    append = ProbeCSV.append
+    append = ProbeCSV.append_rows
     seen = []
 
     def fsync_or_fail(path):
@@ -364,13 +364,13 @@ def test_disk_full_while_writing_a_checkpoint_the_log_or_a_probe_row(target, tmp
         def __getattr__(self, name):
             return getattr(self.f, name)
 
-    def append_or_fail(self, t, values):
-        if t > 0.03 and not isinstance(self._f, FullDisk):
+    def append_or_fail(self, t, values):  # (a block of rows, on the output writer's thread)
+        if t[-1] > 0.03 and not isinstance(self._f, FullDisk):
             self._f = FullDisk(self._f)
         append(self, t, values)
 
     if target == "probes":
-        monkeypatch.setattr(ProbeCSV, "append", append_or_fail)
+        monkeypatch.setattr(ProbeCSV, "append_rows", append_or_fail)
     else:
         monkeypatch.setattr(atomic, "_fsync_file", fsync_or_fail)
     assert cli.main(["run", DROP, *SMALL, "--out", str(out)]) == 4

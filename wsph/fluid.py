@@ -150,6 +150,11 @@ class FluidSolver:
         self._lanes_first = kfluid.rates_lane_sum(numerics.diffusion, frozen=False)
         self._lanes_frozen = kfluid.rates_lane_sum(numerics.diffusion, frozen=True)
         self._graph = None
+        self._graph_block = None
+        #: what each step launches right after sorting the particles (before its first rates):
+        #: ``wsph.measure.Measurements.attach`` puts its probe schedule and sampling kernels here,
+        #: so that probes are sampled inside the step (its CUDA graph), with no host round trip
+        self.at_step_start: list = []
         self.last_bad_count = 0
         self.last_above_count = 0
         self.kept_out = wp.zeros(1, dtype=wp.int32, device=self.device)
@@ -198,6 +203,7 @@ class FluidSolver:
         self.t_stop = wp.zeros(1, dtype=wp.float64, device=dev)
         self.t_next = wp.zeros(1, dtype=wp.float64, device=dev)
         self.t_stop.fill_(1.0e300)  # step(n) runs n steps until advance_to sets a stop time
+        self.step_stop = self.t_stop  # the stop time a step's dt is clipped to (a probe schedule's own)
         self.steps = wp.zeros(1, dtype=wp.int64, device=dev)
 
     # -- the step ---------------------------------------------------------------
@@ -244,11 +250,14 @@ class FluidSolver:
         wp.launch_tiled(kred.speed_accel_max, dim=[nblocks], block_dim=block, device=self.device,
                         inputs=[self.state.u, self.ku, block, block * nblocks], outputs=[self.maxima])
         wp.launch(kred.choose_time_step, dim=1, device=self.device,
-                  inputs=[self.maxima, self.prm, self.ctl, self.time, self.t_stop], outputs=[self.dt, self.t_next, self.dt_stable])
+                  inputs=[self.maxima, self.prm, self.ctl, self.time, self.step_stop],
+                  outputs=[self.dt, self.t_next, self.dt_stable])
 
     def _launch_step(self):
         s = self.state
         self._begin()
+        for launch in self.at_step_start:
+            launch()
         self._stage_rates(first=True)
         self._choose_dt()
         for stage, (c_next, weight) in enumerate(_RK4):
@@ -266,6 +275,16 @@ class FluidSolver:
                       inputs=[s.x, s.u, self.solids.solids, self._keep_out_bodies], outputs=[self.kept_out])
         wp.launch(kint.advance_clock, dim=1, device=self.device, inputs=[self.dt, self.t_next, self.time, self.steps])
 
+    #: steps per launch of the block graph (CUDA): a run of n steps is n // GRAPH_BLOCK launches of
+    #: it and the rest one step each, so that the host launches once per GRAPH_BLOCK steps and a
+    #: busy output writer thread (which the launching thread waits on for the interpreter lock)
+    #: cannot starve the GPU
+    GRAPH_BLOCK = 16
+
+    def reset_graph(self) -> None:
+        """Drop the captured step graphs (after a change of what a step launches)."""
+        self._graph = self._graph_block = None
+
     def step(self, n: int = 1):
         """Launch n RK4 steps (no host synchronisation); dt is clipped to the stop time of the
         last ``advance_to`` (none before the first), after which steps have dt = 0."""
@@ -276,7 +295,14 @@ class FluidSolver:
                     self._launch_step()
                 self._graph = capture.graph
                 n -= 1  # the warm-up step ran; the capture itself executes nothing
-            for _ in range(max(n, 0)):
+            if n >= self.GRAPH_BLOCK and self._graph_block is None:
+                with wp.ScopedCapture(device=self.device) as capture:
+                    for _ in range(self.GRAPH_BLOCK):
+                        self._launch_step()
+                self._graph_block = capture.graph
+            for _ in range(max(n, 0) // self.GRAPH_BLOCK):
+                wp.capture_launch(self._graph_block)
+            for _ in range(max(n, 0) % self.GRAPH_BLOCK):
                 wp.capture_launch(self._graph)
         else:
             for _ in range(n):
@@ -402,10 +428,11 @@ class FluidSolver:
         self.kept_out.zero_()
         return n
 
-    def diagnostics(self) -> dict:
+    def diagnostics(self, fluid: dict | None = None) -> dict:
         """Output-time quantities: total mass, kinetic and potential energy, beta bands, fallbacks,
-        the largest rho/rho0 - 1 (signed) with its place, the largest speed and max |u| / c0."""
-        d = self.fluid()
+        the largest rho/rho0 - 1 (signed) with its place, the largest speed and max |u| / c0.
+        ``fluid``: the current ``fluid()`` arrays, if the caller has them already."""
+        d = fluid if fluid is not None else self.fluid()
         m = d["mass"].astype(np.float64)
         counts = wp.zeros(3, dtype=wp.int32, device=self.device)
         s, sol = self.state, self.solids

@@ -8,6 +8,13 @@
   sum W V_j crosses 1/2 on a vertical line, minus z_SWL.
 * loads: force per face -(sum p ds) n from MLS points every dx along each wetted
   face (sector-aware), summed per body, and the moment about the body's centroid.
+
+Sampling inside the step (docs/design.md, "Outputs off the critical path"): ``Measurements.attach``
+puts the probe schedule and the sampling kernels into every step of the solver; at a probe time
+they write one row of a ``SampleRing`` on the device (the kernels' raw outputs: p at the points,
+the patch sums, the gauges' Shepard sums), and ``Measurements.take`` brings the rows not yet
+taken to the host in one copy per ring. ``Measurements.groups`` turns raw rows into the groups'
+columns (what ``sample`` returns for one row), on the output writer's thread.
 """
 from __future__ import annotations
 
@@ -27,6 +34,46 @@ def _face_points(poly, k, dx):
     n = max(1, int(round(length / dx)))
     s = (np.arange(n) + 0.5) / n
     return a + s[:, None] * (b - a), length / n
+
+
+def _host_rows(arr, ncol: int, start: int, count: int) -> np.ndarray:
+    """Rows start .. start + count of a device ring ``arr`` (flattened (capacity, ncol)) as a
+    (count, ncol) numpy array: one device-to-host copy."""
+    out = wp.empty(count * ncol, dtype=arr.dtype, device="cpu")
+    if count * ncol:
+        wp.copy(out, arr, 0, start * ncol, count * ncol)
+    return out.numpy().reshape(count, ncol)
+
+
+class SampleRing:
+    """The device side of scheduled sampling: the probe times still to come, and a ring of
+    ``capacity`` rows per kernel output (the sample times, p at the points, the gauges' Shepard
+    sums, the patches' sums and counts) that the sampling kernels fill at probe times.
+
+    ``total`` counts the rows written since the start (on the device), ``taken`` the rows the
+    host has copied out (``Measurements.take``); a row is overwritten ``capacity`` samples after it
+    was written, so the host must take at least that often (``Simulation`` takes whenever
+    ``block`` rows wait, at every output time, checkpoint and the end, and at most every
+    ``FluidSolver.chunk`` steps, so ``capacity`` = block + chunk is never overrun).
+    """
+
+    def __init__(self, m: "Measurements", capacity: int, due: int = 0):
+        dev = m.device
+        self.capacity = int(capacity)
+        c = self.capacity
+        self.t = wp.zeros(c, dtype=wp.float64, device=dev)
+        self.p = wp.zeros(c * m.n_points, dtype=float, device=dev)
+        self.gauge = wp.zeros(c * len(m.gauge_z) * len(m.gauge_names), dtype=float, device=dev)
+        self.patch_sum = wp.zeros(c * len(m.patch_names), dtype=float, device=dev)
+        self.patch_count = wp.zeros(c * len(m.patch_names), dtype=wp.int32, device=dev)
+        self.due = wp.array(np.array([due], dtype=np.int32), dtype=wp.int32, device=dev)
+        self.row = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.total = wp.zeros(1, dtype=wp.int64, device=dev)
+        self.times = wp.zeros(1, dtype=wp.float64, device=dev)  # the probe times (Measurements.schedule)
+        self.n_times = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.next = wp.zeros(1, dtype=wp.int32, device=dev)
+        self.step_stop = wp.zeros(1, dtype=wp.float64, device=dev)
+        self.taken = 0
 
 
 class Measurements:
@@ -81,13 +128,14 @@ class Measurements:
                                        device=dev)
         wall = [p.estimate == "wall" for p in scene.probes] + [False] * (self.n_points - self.n_probes)  # loads: MLS
         self.wall_estimate = wp.array(np.array(wall, dtype=np.int32), dtype=wp.int32, device=dev)
-        self.p = wp.zeros(self.n_points, dtype=float, device=dev)
         self.mode = wp.zeros(self.n_points, dtype=wp.int32, device=dev)
         self.patch_names = [p.name for p in scene.patches]
         self.boxes = wp.array(np.array([p.box for p in scene.patches], dtype=np.float32).reshape(-1, 4),
                               dtype=wp.vec4, device=dev)
         self.gauge_names = [g.name for g in scene.gauges]
         self._make_gauges()
+        self._direct = SampleRing(self, 1, due=1)  # sample(): the same kernels, one row, always due
+        self.ring = None  # attach(): the ring the steps fill
 
     @staticmethod
     def _face_of(x, z, bodies, dx):
@@ -114,46 +162,141 @@ class Measurements:
         self.gauge_z = np.arange(zlo, zhi + dz, dz)
         pts = [(g.x, z) for g in self.scene.gauges for z in self.gauge_z]
         self.gauge_points = wp.array(np.array(pts, dtype=np.float32).reshape(-1, 2), dtype=wp.vec2, device=self.device)
-        self.gauge_sum = wp.zeros(len(pts), dtype=float, device=self.device)
 
     # -- sampling ------------------------------------------------------------------------
-    def sample(self) -> dict:
-        """{group: {column: value}} for pressure, dynamic_pressure, patch, gauges, loads."""
+    def _launch_sampling(self, ring: SampleRing) -> None:
+        """The sampling kernels, writing row ``ring.row`` of ``ring`` if ``ring.due`` (on the device)."""
         sol = self.solver
         s, solids = sol.state, sol.solids
-        sol.refresh_neighbours()
-        out = {}
-        z_swl = self.scene.still_water if self.scene.still_water is not None else 0.0
-        rho0, g = self.num.rho0, self.num.gravity
         if self.n_points:
             wp.launch(km.pressure_at_points, dim=self.n_points, device=self.device,
                       inputs=[sol.cells.cells, s.x, s.u, s.rho, s.mass, self.ref, self.body, self.sbody, self.sector,
                               solids.solids, sol.prm, kinterp.MLS_MIN_NEIGHBOURS, kinterp.MLS_MIN_DET_RATIO,
-                              self.min_wet_weight, self.wall_estimate],
-                      outputs=[self.p, self.mode])
-            p = self.p.numpy().astype(np.float64)
-            offs = solids.solids.offset.numpy().astype(np.float64) if solids.n_ghosts else None
-            if self.n_probes:
-                zp = self.host_ref[: self.n_probes, 1]
-                pp = p[: self.n_probes]
-                out["pressure"] = dict(zip(self.probe_names, pp))
-                out["dynamic_pressure"] = dict(zip(self.probe_names, pp - rho0 * g * np.maximum(z_swl - zp, 0.0)))
-            if self.load_faces:
-                out["loads"] = self._loads(p, offs)
+                              self.min_wet_weight, self.wall_estimate, ring.due, ring.row],
+                      outputs=[ring.p, self.mode])
         if self.patch_names:
-            sums = wp.zeros(len(self.patch_names), dtype=float, device=self.device)
-            counts = wp.zeros(len(self.patch_names), dtype=wp.int32, device=self.device)
-            wp.launch(km.patch_sums, dim=sol.n, device=self.device, inputs=[s.x, s.rho, self.boxes, sol.prm],
-                      outputs=[sums, counts])
-            c = counts.numpy()
-            out["patch"] = dict(zip(self.patch_names, np.where(c > 0, sums.numpy() / np.maximum(c, 1), np.nan)))
+            wp.launch(km.patch_sums, dim=sol.n, device=self.device,
+                      inputs=[s.x, s.rho, self.boxes, sol.prm, ring.due, ring.row],
+                      outputs=[ring.patch_sum, ring.patch_count])
         if self.gauge_names:
             wp.launch(km.shepard_sum, dim=len(self.gauge_z) * len(self.gauge_names), device=self.device,
-                      inputs=[sol.cells.cells, s.x, s.rho, s.mass, self.gauge_points, solids.solids, sol.prm],
-                      outputs=[self.gauge_sum])
-            ssum = self.gauge_sum.numpy().reshape(len(self.gauge_names), -1)
-            out["gauges"] = {n: self._surface(ssum[k]) - z_swl for k, n in enumerate(self.gauge_names)}
+                      inputs=[sol.cells.cells, s.x, s.rho, s.mass, self.gauge_points, solids.solids, sol.prm,
+                              ring.due, ring.row],
+                      outputs=[ring.gauge])
+
+    def _raw_rows(self, ring: SampleRing, start: int, count: int) -> dict:
+        """Rows start .. start + count (< capacity, no wrap) of ``ring`` on the host."""
+        ng = len(self.gauge_z) * len(self.gauge_names)
+        npatch = len(self.patch_names)
+        return {"t": _host_rows(ring.t, 1, start, count)[:, 0],
+                "p": _host_rows(ring.p, self.n_points, start, count),
+                "gauge": _host_rows(ring.gauge, ng, start, count),
+                "patch_sum": _host_rows(ring.patch_sum, npatch, start, count),
+                "patch_count": _host_rows(ring.patch_count, npatch, start, count)}
+
+    def sample(self) -> dict:
+        """{group: {column: value}} for pressure, dynamic_pressure, patch, gauges, loads, now
+        (the kernels the steps run at probe times, on a one-row ring; synchronises)."""
+        self.solver.refresh_neighbours()
+        d = self._direct
+        d.patch_sum.zero_()
+        d.patch_count.zero_()
+        self._launch_sampling(d)
+        raw = self._raw_rows(d, 0, 1)
+        return {g: dict(zip(names, vals[0])) for g, (names, vals) in self.groups(raw).items()}
+
+    def groups(self, raw: dict) -> dict:
+        """{group: (column names, values (M, K) float64)} of M raw ring rows (``take``): the
+        host's part of each measurement (dynamic pressure, loads, surface elevation, patch means)."""
+        out = {}
+        m = raw["p"].shape[0]
+        z_swl = self.scene.still_water if self.scene.still_water is not None else 0.0
+        rho0, g = self.num.rho0, self.num.gravity
+        if self.n_points:
+            p = raw["p"].astype(np.float64)
+            if self.n_probes:
+                zp = self.host_ref[: self.n_probes, 1]
+                pp = p[:, : self.n_probes]
+                out["pressure"] = (list(self.probe_names), pp)
+                out["dynamic_pressure"] = (list(self.probe_names), pp - rho0 * g * np.maximum(z_swl - zp, 0.0))
+            if self.load_faces:
+                rows = [self._loads(p[r]) for r in range(m)]
+                names = list(rows[0]) if rows else self.load_columns()
+                out["loads"] = (names, np.array([[row[n] for n in names] for row in rows], np.float64).reshape(m, -1))
+        if self.patch_names:
+            c, sums = raw["patch_count"], raw["patch_sum"]
+            out["patch"] = (list(self.patch_names), np.where(c > 0, sums / np.maximum(c, 1), np.nan))
+        if self.gauge_names:
+            ssum = raw["gauge"].reshape(m, len(self.gauge_names), -1)
+            out["gauges"] = (list(self.gauge_names),
+                             np.array([[self._surface(ssum[r, k]) - z_swl for k in range(len(self.gauge_names))]
+                                       for r in range(m)], np.float64).reshape(m, -1))
         return out
+
+    def load_columns(self) -> list:
+        """The loads group's column names (``_loads``'s keys)."""
+        return list(self._loads(np.zeros(self.n_points)))
+
+    # -- sampling inside the steps -----------------------------------------------------------
+    def attach(self, capacity: int) -> None:
+        """Sample inside the solver's steps from now on: the probe schedule and the sampling
+        kernels run at the start of every step (``FluidSolver.at_step_start``), writing a ring
+        of ``capacity`` rows; the steps' dt is clipped to the probe times (``schedule``)."""
+        if self.ring is not None and self.ring.capacity >= capacity:
+            return
+        if self.ring is not None and int(self.ring.total.numpy()[0]) != self.ring.taken:
+            raise RuntimeError("the probe ring is resized with samples not taken")
+        old, self.ring = self.ring, SampleRing(self, capacity)
+        if old is not None:  # the schedule carries over; the captured step graphs hold the old ring
+            self.ring.times, self.ring.n_times, self.ring.next = old.times, old.n_times, old.next
+        else:
+            self.solver.at_step_start.append(self._sample_in_step)
+        self.solver.step_stop = self.ring.step_stop
+        self.solver.reset_graph()
+
+    def _sample_in_step(self) -> None:
+        r, sol = self.ring, self.solver
+        wp.launch(km.probe_schedule, dim=1, device=self.device,
+                  inputs=[sol.time, sol.t_stop, r.times, r.n_times, r.next, r.capacity, r.total],
+                  outputs=[r.due, r.row, r.t, r.patch_sum, r.patch_count, len(self.patch_names), r.step_stop])
+        self._launch_sampling(r)
+
+    def schedule(self, times) -> None:
+        """The probe times [s] (increasing; float64, hit exactly) to sample at from now on."""
+        r = self.ring
+        times = np.asarray(times, dtype=np.float64).reshape(-1)
+        if len(times) > r.times.shape[0]:  # a new array: the captured step graphs hold the old one
+            r.times = wp.zeros(max(len(times), 2 * r.times.shape[0]), dtype=wp.float64, device=self.device)
+            self.solver.reset_graph()
+        if len(times):
+            r.times.assign(np.concatenate([times, np.zeros(r.times.shape[0] - len(times))]))
+        r.n_times.fill_(len(times))
+        r.next.zero_()
+
+    def sample_due(self) -> None:
+        """Between steps: sample now if this is the next probe time (sorted at the current
+        positions first, as a step would)."""
+        self.solver.refresh_neighbours()
+        self._sample_in_step()
+
+    def take(self):
+        """(t (M,), raw rows) of the M samples written since the last take, in one copy per ring
+        array (synchronises), or None when there are none."""
+        r = self.ring
+        total = int(r.total.numpy()[0])
+        count = total - r.taken
+        if count <= 0:
+            return None
+        if count > r.capacity:
+            raise RuntimeError(f"probe ring overrun: {count} samples waited, the ring holds {r.capacity}")
+        start = r.taken % r.capacity
+        first = min(count, r.capacity - start)
+        parts = [self._raw_rows(r, start, first)]
+        if count > first:
+            parts.append(self._raw_rows(r, 0, count - first))
+        raw = {k: np.concatenate([q[k] for q in parts]) for k in parts[0]}
+        r.taken = total
+        return raw
 
     def _surface(self, s):
         wet = np.flatnonzero(s >= 0.5)
@@ -165,7 +308,7 @@ class Measurements:
         z0, z1, s0, s1 = self.gauge_z[k], self.gauge_z[k + 1], s[k], s[k + 1]
         return float(z0 + (s0 - 0.5) / (s0 - s1) * (z1 - z0))
 
-    def _loads(self, p, offsets):
+    def _loads(self, p):
         out = {}
         totals = {}
         for name, k, first, n, ds, normal, pts in self.load_faces:
@@ -197,18 +340,26 @@ class ProbeRecorder:
         self._csv: dict = {}
 
     def record(self, t: float, sample: dict) -> None:
+        """One row per group: ``sample`` as ``Measurements.sample`` returns it."""
+        self.record_block(np.array([t], np.float64),
+                          {g: (list(v), np.array([list(v.values())], np.float64).reshape(1, -1))
+                           for g, v in sample.items()})
+
+    def record_block(self, t, groups: dict) -> None:
+        """M rows per group: times ``t`` (M,) [s] and ``groups`` as ``Measurements.groups``
+        returns them; each CSV file gets them in one write."""
         from .output import ProbeCSV
 
-        for group, values in sample.items():
-            names = list(values)
+        t = np.asarray(t, np.float64)
+        for group, (names, values) in groups.items():
             h = self.history.setdefault(group, {"t": [], **{n: [] for n in names}})
-            h["t"].append(float(t))
-            for n in names:
-                h[n].append(float(values[n]))
+            h["t"].extend(t.tolist())
+            for k, n in enumerate(names):
+                h[n].extend(values[:, k].tolist())
             if self.folder is not None:
                 if group not in self._csv:
                     self._csv[group] = ProbeCSV(self.folder.sub("probes", f"{group}.csv"), names)
-                self._csv[group].append(t, [values[n] for n in names])
+                self._csv[group].append_rows(t, values)
 
     def reopen(self, t_max: float) -> None:
         """Resume: keep rows with t <= t_max in the CSV files of the groups (a user's own CSV

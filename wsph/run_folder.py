@@ -618,8 +618,15 @@ class RunFolder:
         return cfg
 
     def append_log(self, record: dict) -> None:
+        """log.jsonl rewritten atomically with one more line (the lines so far kept as text: one
+        record serialised per call, not the whole log)."""
+        lines = self.__dict__.get("_log_lines")
+        if lines is None or len(lines) != len(self.log) or (lines and lines[-1][1] is not self.log[-1]):
+            lines = [(json.dumps(r) + "\n", r) for r in self.log]
         self.log.append(record)
-        atomic_write_text(self.sub("log.jsonl"), "".join(json.dumps(r) + "\n" for r in self.log))
+        lines.append((json.dumps(record) + "\n", record))
+        self._log_lines = lines
+        atomic_write_text(self.sub("log.jsonl"), "".join(text for text, _ in lines))
 
     def read_log(self, strict: bool = True) -> list:
         """Every record of log.jsonl, checked: a line that is not a JSON object with a finite

@@ -19,6 +19,13 @@ reads first (docs/design.md, "The run folder").
 checkpoint the state between two steps, save every output and raise ``Stopped``; an
 ``OSError`` while writing the run folder (disk full) is one ``OutputError`` naming the file
 and the newest good checkpoint (docs/design.md, "Contracts").
+
+Outputs are off the critical path (docs/design.md, "Outputs off the critical path"): probes are
+sampled inside the steps into a ring on the device (``wsph.measure.Measurements.attach``), which
+reaches the host in blocks (``probe_block`` rows, and at every output time, checkpoint and the
+end); the probe rows, log lines, VTK frames, USD samples and figures are written by the run's
+output writer thread (``wsph.output.OutputWriter``), which every checkpoint and the end of a run
+wait for, so a checkpoint is consistent with the files beside it.
 """
 from __future__ import annotations
 
@@ -126,12 +133,17 @@ def _holding_the_lock(run):
 class Simulation:
     """A scene ready to run. ``out=None`` runs without a run folder (API use, tests).
 
+    ``probe_block``: probe rows that wait in the device ring before one copy brings them to the
+    host (default PROBE_BLOCK; 1: every row at the first check after it).
+
     ``order_seed``: None (default) keeps the scene's particle order; an integer shuffles the
     particles' order in the device arrays with that seed, ids kept (docs/design.md, "Summation
     order"). The physics is the same; what changes is the order in which the neighbour sums add
     up, so two seeds give two runs that differ by float rounding only, and their difference
     measures how far a quantity is from being reproducible (an impact peak is not, an impulse is).
     """
+
+    PROBE_BLOCK = 64
 
     def __init__(self, scene: Scene, device=None, out=None, overwrite=False, command=None, _resume=None,
                  use_graph=True, order_seed=None):
@@ -179,7 +191,13 @@ class Simulation:
 
         has_probes = scene.probes or scene.patches or scene.gauges or scene.loads
         self.measure = Measurements(scene, self.numerics, self.solver) if has_probes else None
-        self.recorder = ProbeRecorder()
+        self.recorder = ProbeRecorder()  # written on the output writer's thread during run()
+        #: probe rows that wait on the device before they are copied to the host in one block
+        #: (they are taken at every output time, checkpoint and the end as well)
+        self.probe_block = self.PROBE_BLOCK
+        self._writer = None  # the output writer thread of the run() under way
+        self._probe_t_last = None  # time of the last probe sample taken (None: none yet)
+        self._probe_latest = {}  # the last value of every probe column, for the log
         self._ckpt_next = scene.checkpoint_every_sim
         self._vtk = self._usd = None
         self._fig_times = set()
@@ -284,6 +302,8 @@ class Simulation:
                 sim._last_output_t = folder.log[-1]["t"] if folder.log else None
                 sim._open_writers(fresh=False, t_max=point.t, usd=point.usd)
                 sim.recorder.reopen(point.t)
+                sim._probe_t_last = max((h["t"][-1] for h in sim.recorder.history.values() if h["t"]), default=None)
+                sim._probe_latest = sim.recorder.latest()
         except BaseException:
             folder.unlock()
             raise
@@ -325,10 +345,13 @@ class Simulation:
         return {ts[int(i)] for i in np.linspace(0, len(ts) - 1, k).round()}
 
     def _write_outputs(self, wall_start):
+        """The log record of this output time (returned), with the log line, VTK frame, USD
+        sample and figure handed to the output writer."""
         sol = self.solver
         t = sol.t
+        self._take_probes()  # the rows up to now, so that the record has the latest values
         snap = self.fluid()  # one host copy for the log's counts and the particle outputs
-        diag = sol.diagnostics()
+        diag = sol.diagnostics(fluid=snap)
         record = {
             "t": t, "dt": sol.last_dt, "steps": sol.step_count, "particles": sol.n,
             "mass": diag["mass"], "kinetic_energy": diag["kinetic_energy"],
@@ -346,34 +369,72 @@ class Simulation:
             "wall_s": wallclock.time() - wall_start,
         }
         if self.measure is not None:
-            record["probes"] = self.recorder.latest()
+            record["probes"] = {g: dict(v) for g, v in self._probe_latest.items()}
         self._last_output_t = t
         if self.folder is None:
             return record
+        self._submit(self._write_frame, record, snap,
+                     any(abs(t - tf) <= 1e-9 * max(1.0, tf) for tf in self._fig_times))
+        return record
+
+    def _write_frame(self, record, snap, figure):
+        """(The writer thread.) One output time's files: the log line, VTK, USD, figure."""
+        t = record["t"]
         self.folder.append_log(record)
         if self._vtk is not None:
             self._vtk.write(t, snap)
         if self._usd is not None:
             self._usd.add(t, snap)
-        if any(abs(t - tf) <= 1e-9 * max(1.0, tf) for tf in self._fig_times):
+        if figure:
             from .output import render_particles_png
 
             render_particles_png(self.folder.sub("figures", f"{self.scene.output.field}_t{t:08.4f}.png"), snap,
                                  field=self.scene.output.field, dx=self.scene.dx, t=t,
                                  title=f"{self.scene.name}  t = {t:.3f} s", quiver=self.scene.output.quiver,
                                  bounds=self.scene.figure_bounds)
-        return record
+
+    # -- the output writer and the probe ring ----------------------------------------------------
+    def _submit(self, fn, *args):
+        """``fn(*args)`` on the output writer's thread (here when no run() is under way)."""
+        if self._writer is None:
+            fn(*args)
+        else:
+            self._writer.submit(fn, *args)
+
+    def _drain(self):
+        """Every probe row taken and every queued output written (checkpoints, the end)."""
+        self._take_probes()
+        if self._writer is not None:
+            self._writer.drain()
+
+    def _take_probes(self, at_least: int = 1):
+        """Copy the probe rows waiting on the device to the host (when ``at_least`` wait) and
+        hand them to the writer; keeps the latest values for the log."""
+        m = self.measure
+        if m is None or m.ring is None:
+            return
+        if at_least > 1:
+            waiting = int(m.ring.total.numpy()[0]) - m.ring.taken
+            if waiting < at_least:
+                return
+        raw = m.take()
+        if raw is None:
+            return
+        self._probe_t_last = float(raw["t"][-1])
+        last = m.groups({k: v[-1:] for k, v in raw.items()})
+        self._probe_latest = {g: dict(zip(names, vals[0].tolist())) for g, (names, vals) in last.items()}
+        self._submit(self._record_probes, raw)
+
+    def _record_probes(self, raw):
+        """(The writer thread.) The groups' columns of a block of raw rows, into the CSV files."""
+        self.recorder.record_block(raw["t"], self.measure.groups(raw))
 
     def _outputs_due_at(self, t0, t_end, wall_start, report):
         """The probe sample and the outputs due at ``t0`` itself that the checkpoint this run
         continues from came before: a stop or a wall-clock checkpoint at the end of a chunk of
         steps that ended on an output or probe time. Returns the log record written, or None."""
         tol = 1e-9 * max(1.0, t0)
-        if self.measure is not None:
-            every = self.scene.probe_every or self.scene.output.every
-            done = [h["t"][-1] for h in self.recorder.history.values() if h["t"]]
-            if abs(t0 - round(t0 / every) * every) <= tol and (not done or max(done) < t0 - tol):
-                self._sample_probes()
+        self._sample_probes()  # the schedule holds t0 if it is a probe time not sampled yet
         outs = [0.0] + self.scene.output.times(t_end)
         if any(abs(t0 - x) <= tol for x in outs) and (self._last_output_t is None or self._last_output_t < t0 - tol):
             record = self._write_outputs(wall_start)
@@ -382,12 +443,32 @@ class Simulation:
         return None
 
     def _sample_probes(self):
+        """Between steps: the sample of this time if it is the next probe time (the kernels the
+        steps run), into the ring."""
         if self.measure is not None:
-            self.recorder.record(self.solver.t, self.measure.sample())
+            self.measure.sample_due()
+
+    def _schedule_probes(self, t0, t_end):
+        """The probe times of (t0, t_end] to the device, and t0 itself if it is a probe time
+        not sampled yet (the start, or a checkpoint that came before its sample)."""
+        m = self.measure
+        if m is None:
+            return
+        self._take_probes()  # rows a stop without a run folder left on the device
+        m.attach(capacity=max(1, int(self.probe_block)) + self.solver.chunk + 1)
+        times = [t for t, _, is_probe in self._targets(t_end, t0) if is_probe]
+        every = self.scene.probe_every or self.scene.output.every
+        tol = 1e-9 * max(1.0, t0)
+        on_grid = abs(t0 - round(t0 / every) * every) <= tol
+        if on_grid and (self._probe_t_last is None or self._probe_t_last < t0 - tol):
+            times = [t0] + times
+        m.schedule(times)
 
     def probes(self) -> dict:
         """Measurement time series: {group: {"t": array, name: array}} (pressure, dynamic_pressure,
         patch, gauges, loads)."""
+        if self._writer is not None:
+            self._drain()
         return self.recorder.arrays()
 
     def _targets(self, t_end, t0):
@@ -408,6 +489,7 @@ class Simulation:
     def _checkpoint(self, t_end):
         if self.folder is None:
             return None
+        self._drain()  # the probe rows and outputs up to this state on disk first
         if self._usd is not None:
             with self._writing(self._usd.path):
                 self._usd.save()
@@ -488,8 +570,9 @@ class Simulation:
             n = self.solver.last_bad_count
             listing = "; ".join(f"id {i} {why} at ({p[0]:.4g}, {p[1]:.4g}) ({more})" for i, why, p, more in bad)
             kept = self.last_checkpoint or (self.folder.checkpoints()[-1] if self.folder and self.folder.checkpoints() else None)
+            self._drain()  # the outputs up to the failure stay viewable
             if self._usd is not None:
-                self._usd.save()  # the outputs up to the failure stay viewable
+                self._usd.save()
             raise RunError(f"run stopped at t = {t:.6g} s: {n} particle(s) invalid: {listing}"
                            + (f"; last good checkpoint: {kept}" if kept else ""),
                            t=t, ids=[b[0] for b in bad], positions=[b[2] for b in bad], checkpoint=kept)
@@ -504,8 +587,18 @@ class Simulation:
         Raises ``RunError`` when the run leaves the model's validity, ``Stopped`` after
         ``request_stop``, ``OutputError`` when a file of the run folder cannot be written.
         """
+        from .output import OutputWriter
+
         with self._writing():
-            record = self._run(t_end, progress)
+            self._writer = OutputWriter() if self.folder is not None else None
+            failed = True
+            try:
+                record = self._run(t_end, progress)
+                failed = False
+            finally:
+                writer, self._writer = self._writer, None
+                if writer is not None:
+                    writer.close(raise_error=not failed)  # a job's error is the run's, unless one is under way
         self._stop_reason = None  # a request that came after the last check: the run is done
         return record
 
@@ -536,6 +629,7 @@ class Simulation:
                 progress(Progress(t, t0, t_end, steps, steps0, wallclock.time() - wall_start, record))
 
         record = None
+        self._schedule_probes(t0, t_end)
         self._check()
         if sol.step_count == 0 and self._last_output_t is None:
             self._sample_probes()
@@ -550,21 +644,25 @@ class Simulation:
         def on_chunk(t, steps):
             report(t, steps)
             self._check()
+            self._take_probes(at_least=max(1, int(self.probe_block)))
+            if self._writer is not None:
+                self._writer.check()
             if self.folder is not None and wallclock.time() - last_wall_ckpt[0] > self.scene.checkpoint_every_wall:
                 self._checkpoint(t_end)
                 last_wall_ckpt[0] = wallclock.time()
             if self._stop_reason is not None:
                 self._stop(t_end)  # between two steps, after the check: a good state to resume from
 
+        # the host stops at output times only: the probe times between are the device's
+        # (Measurements.schedule), sampled inside the steps
         for t_out, is_output, is_probe in self._targets(t_end, t0):
-            if self._stop_reason is not None:
-                self._stop(t_end)  # between two output or probe times
-            sol.advance_to(t_out, callback=on_chunk)
-            self._check()
-            if is_probe:
-                self._sample_probes()
             if not is_output:
                 continue
+            if self._stop_reason is not None:
+                self._stop(t_end)  # between two output times
+            sol.advance_to(t_out, callback=on_chunk)
+            self._check()
+            self._sample_probes()
             record = self._write_outputs(wall_start)
             report(record["t"], record["steps"], record)
             if self._ckpt_next is not None and record["t"] >= self._ckpt_next - 1e-12:
@@ -574,6 +672,7 @@ class Simulation:
                 last_wall_ckpt[0] = wallclock.time()
         if self.folder is not None and self._last_ckpt_steps != sol.step_count:
             self._checkpoint(t_end)  # (a checkpoint at this very step also saved the USD file)
+        self._drain()
         return record
 
     # -- results ------------------------------------------------------------------------------

@@ -8,13 +8,15 @@ matplotlib. All files are written atomically (see :mod:`wsph.output.atomic`).
 
 Run-folder files (docs/design.md, "Contracts"): ``vtk/particles_NNNNNN.vtp`` + ``vtk/particles.pvd``
 (:class:`VTKSeries`), ``particles.usd`` (:class:`USDPoints`), ``probes/*.csv``
-(:class:`ProbeCSV`), ``figures/*.png`` (:func:`render_particles_png`).
+(:class:`ProbeCSV`), ``figures/*.png`` (:func:`render_particles_png`). :class:`OutputWriter` is the
+thread a run writes them on.
 """
 from .atomic import atomic_path, atomic_write_bytes, atomic_write_json, atomic_write_text
 from .figures import FIELD_LABELS, render_particles_png
 from .probes_csv import ProbeCSV, read_probe_csv
 from .usd import USDPoints, require_usd
 from .vtk import SNAPSHOT_KEYS, VTKSeries, check_snapshot
+from .writer import OutputWriter
 
 __all__ = [
     "atomic_path", "atomic_write_bytes", "atomic_write_text", "atomic_write_json",
@@ -22,4 +24,5 @@ __all__ = [
     "USDPoints", "require_usd",
     "ProbeCSV", "read_probe_csv",
     "render_particles_png", "FIELD_LABELS",
+    "OutputWriter",
 ]

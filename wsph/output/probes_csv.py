@@ -5,8 +5,8 @@ pressure probes, m for wave gauges, N/m for 2-D loads): put the unit in the name
 e.g. ``P1_Pa``. Numbers are written with ``repr`` (shortest exact round trip; NaN as
 ``nan``).
 
-Rows are appended and flushed one by one (``fsync=True`` also fsyncs each row). A
-row is written with a single ``write`` ending in a newline, so the only damage a crash
+Rows are appended and flushed one by one or a block at a time (``append_rows``; ``fsync=True``
+also fsyncs each write). Every write ends in a newline, so the only damage a crash
 can do is an unterminated last line; :func:`read_probe_csv` and
 :meth:`ProbeCSV.open` ignore such a line. The header and every resume truncation are
 written atomically.
@@ -104,6 +104,29 @@ class ProbeCSV:
                 e.filename = self.path  # disk full...: name the file
             raise
         self.last_t = t
+
+    def append_rows(self, t, values) -> None:
+        """Append M rows (``t`` (M,) [s], ``values`` (M, K) in column order) in one write, then flush."""
+        t = np.asarray(t, dtype=np.float64).reshape(-1)
+        vals = np.asarray(values, dtype=np.float64).reshape(len(t), -1)
+        if len(t) == 0:
+            return
+        if vals.shape[1] != len(self.names):
+            raise ValueError(f"{self.path}: {vals.shape[1]} values for {len(self.names)} columns")
+        if t[0] < self.last_t or np.any(np.diff(t) < 0):
+            raise ValueError(f"{self.path}: rows at times {t[0]} .. {t[-1]} s are not after the last row "
+                             f"{self.last_t} s and increasing")
+        text = "".join(",".join(map(repr, [tk] + row)) + "\n" for tk, row in zip(t.tolist(), vals.tolist()))
+        try:
+            self._f.write(text)
+            self._f.flush()
+            if self.fsync:
+                os.fsync(self._f.fileno())
+        except OSError as e:
+            if e.filename is None:
+                e.filename = self.path  # disk full...: name the file
+            raise
+        self.last_t = float(t[-1])
 
     def close(self) -> None:
         if not self._f.closed:

@@ -1,0 +1,132 @@
+"""Outputs off the critical path (docs/design.md, "Outputs off the critical path"): probes sampled
+inside the steps into a ring on the device, taken to the host in blocks and written by the output
+writer thread, give the very values (bitwise: same states, same kernels, same host arithmetic) of
+sampling directly between steps; the block size changes nothing in the files; a failed write on
+the writer thread is the run's error."""
+import os
+
+import numpy as np
+import pytest
+
+import wsph
+from wsph.output import OutputWriter, read_probe_csv
+
+HERE = os.path.dirname(__file__)
+TANK = os.path.join(HERE, "scenes", "probed_tank.py")
+# probe times (0.007 s) that are not output times (0.02 s): most samples are taken inside steps
+PARAMS = dict(t_end=0.1, output_every=0.02, probe_every=0.007)
+
+
+def tank():
+    scene = wsph.load_scene(TANK, **PARAMS)
+    scene.set_output(vtk=False, usd=False)
+    return scene
+
+
+def read_groups(folder):
+    out = {}
+    for name in sorted(os.listdir(os.path.join(folder, "probes"))):
+        names, t, vals = read_probe_csv(os.path.join(folder, "probes", name))
+        out[name[:-4]] = (names, t, vals)
+    return out
+
+
+def test_probe_files_equal_direct_samples_between_steps(tmp_path):
+    """Reference: a second solver stepped to every output and probe time (the host stopping at
+    each, as before the ring) and ``Measurements.sample`` called there."""
+    from wsph.simulation import Simulation
+
+    sim = Simulation(tank(), device="cpu", out=str(tmp_path / "run"))
+    sim.run()
+    files = read_groups(tmp_path / "run")
+
+    ref = Simulation(tank(), device="cpu")
+    rows = [(0.0, ref.measure.sample())]
+    for t, is_output, is_probe in ref._targets(PARAMS["t_end"], 0.0):
+        ref.solver.advance_to(t)
+        if is_probe:
+            rows.append((ref.solver.t, ref.measure.sample()))
+    assert ref.measure.ring is None  # the reference never sampled inside a step
+    assert sorted(files) == ["dynamic_pressure", "gauges", "loads", "patch", "pressure"]
+    n = int(round(PARAMS["t_end"] / PARAMS["probe_every"] - 0.5)) + 1  # 0, 0.007, ..., 0.098
+    for group, (names, t, vals) in files.items():
+        assert len(t) == n == len(rows), group
+        assert np.array_equal(t, [r[0] for r in rows]), group
+        want = np.array([[r[1][group][c] for c in names] for r in rows], np.float64)
+        assert np.array_equal(vals, want, equal_nan=True), group
+    # the run stepped through the same states: the particles agree bitwise at the end
+    ref.solver.advance_to(PARAMS["t_end"])
+    for k in ("x", "z", "u", "w", "rho"):
+        assert np.array_equal(sim.fluid()[k], ref.fluid()[k]), k
+    # the pressure really changes between samples (the comparison is not of constants)
+    assert np.ptp(files["pressure"][2][:, 1]) > 0
+
+
+@pytest.mark.parametrize("block, chunk", [(1, 3), (4, 2)])
+def test_block_size_and_ring_wrap_change_nothing(tmp_path, block, chunk):
+    """Block 1 (a copy after every sample) and block 4 with a ring of block + chunk + 1 rows that
+    wraps around several times (copies of two spans): the same files as the default block."""
+    from wsph.simulation import Simulation
+
+    base = Simulation(tank(), device="cpu", out=str(tmp_path / "default"))
+    base.run()
+    sim = Simulation(tank(), device="cpu", out=str(tmp_path / "small"))
+    sim.probe_block, sim.solver.chunk = block, chunk
+    sim.run()
+    assert sim.measure.ring.capacity == block + chunk + 1
+    assert sim.measure.ring.taken > 2 * sim.measure.ring.capacity  # wrapped around
+    for name in os.listdir(tmp_path / "default" / "probes"):
+        with open(tmp_path / "default" / "probes" / name, "rb") as a, open(tmp_path / "small" / "probes" / name, "rb") as b:
+            assert a.read() == b.read(), name
+    for group, series in base.probes().items():
+        for col, values in series.items():
+            assert np.array_equal(values, sim.probes()[group][col], equal_nan=True), (group, col)
+    # the log's probe summary at an output time is the last row of the files then
+    rec = sim.folder.read_log()[-1]
+    t, vals = read_probe_csv(str(tmp_path / "small" / "probes" / "pressure.csv"))[1:]
+    assert rec["probes"]["pressure"]["bottom"] == vals[-1, 0] and t[-1] <= rec["t"]
+
+
+def test_a_failed_write_on_the_writer_thread_is_the_runs_error(tmp_path, monkeypatch):
+    """A frame write that raises on the writer thread stops the run with that error (not lost in
+    the thread), and nothing is written after it."""
+    from wsph.output.vtk import VTKSeries
+    from wsph.simulation import Simulation
+
+    write = VTKSeries.write
+
+    def fail_at_the_second(self, t, snap):
+        if t > 0.01:
+            raise ValueError("frame writer broke")
+        write(self, t, snap)
+
+    monkeypatch.setattr(VTKSeries, "write", fail_at_the_second)
+    scene = wsph.load_scene(TANK, **PARAMS)
+    scene.set_output(usd=False)
+    sim = Simulation(scene, device="cpu", out=str(tmp_path / "run"))
+    with pytest.raises(ValueError, match="frame writer broke"):
+        sim.run()
+    assert [r["t"] for r in sim.folder.read_log()] == [0.0, 0.02]  # the log line of 0.02 came first
+    assert not sim.folder.locked
+
+
+def test_output_writer_runs_jobs_in_order_and_keeps_the_first_error():
+    done = []
+    w = OutputWriter()
+    for k in range(5):
+        w.submit(done.append, k)
+    w.drain()
+    assert done == [0, 1, 2, 3, 4]
+
+    def fail():
+        raise OSError(28, "No space left on device", "/some/file")
+
+    w.submit(fail)
+    w.submit(done.append, 99)  # dropped: nothing is written after a failure
+    with pytest.raises(OSError) as e:
+        w.drain()
+    assert e.value.filename == "/some/file" and done == [0, 1, 2, 3, 4]
+    with pytest.raises(OSError):
+        w.submit(done.append, 100)
+    w.close(raise_error=False)
+    assert not w.alive
