@@ -596,6 +596,8 @@ class Simulation:
                 record = self._run(t_end, progress)
                 failed = False
             finally:
+                if self.measure is not None and self.measure.ring is not None:
+                    self.measure.schedule([])  # steps outside run() sample nothing
                 writer, self._writer = self._writer, None
                 if writer is not None:
                     writer.close(raise_error=not failed)  # a job's error is the run's, unless one is under way
