@@ -77,7 +77,8 @@ def usd_frames(path):
 
     stage = Usd.Stage.Open(str(path))
     attr = UsdGeom.Points(stage.GetPrimAtPath("/wsph/particles")).GetPointsAttr()
-    return {t: np.array(attr.Get(t), np.float32) for t in attr.GetTimeSamples()}
+    sim_time = stage.GetDefaultPrim().GetAttribute("wsph:time")  # frame k's simulated time [s]
+    return {sim_time.Get(k): np.array(attr.Get(k), np.float32) for k in attr.GetTimeSamples()}
 
 
 @pytest.fixture(scope="module")

@@ -75,7 +75,9 @@ def usd_times(folder) -> list:
 
     # an anonymous layer: USD's registry would hand back a file this process read before it was replaced
     stage = Usd.Stage.Open(Sdf.Layer.OpenAsAnonymous(str(folder / "particles.usd")))
-    return list(UsdGeom.Points(stage.GetPrimAtPath("/wsph/particles")).GetPointsAttr().GetTimeSamples())
+    codes = list(UsdGeom.Points(stage.GetPrimAtPath("/wsph/particles")).GetPointsAttr().GetTimeSamples())
+    assert codes == list(range(len(codes)))  # one time code per frame; the simulated time in wsph:time
+    return [stage.GetDefaultPrim().GetAttribute("wsph:time").Get(k) for k in codes]
 
 
 def noise_free(text: str) -> list:
@@ -120,6 +122,21 @@ def reference(tmp_path_factory) -> Path:
 
 
 # (a) SIGINT / SIGTERM mid-run ------------------------------------------------------------------
+
+def test_a_run_killed_outright_leaves_its_usd_readable_up_to_its_last_frames(tmp_path):
+    """particles.usd is saved at every output time (by the output writer), not only at
+    checkpoints: after a SIGKILL (no handler, no checkpoint but the initial one) it opens and
+    holds the frames of the log's first output times."""
+    out = tmp_path / "killed"
+    proc = popen_wsph("run", DROP, *SETS, "--out", str(out))
+    lines, _ = signal_after_lines(proc, 5, signal.SIGKILL)  # t = 0 .. 0.2 reported
+    assert proc.returncode == -signal.SIGKILL
+    assert [os.path.basename(c) for c in RunFolder(str(out)).checkpoints()] == ["ckpt_0000000000.npz"]
+    logged = [json.loads(line)["t"] for line in (out / "log.jsonl").read_text().splitlines()]
+    frames = usd_times(out)  # opens with pxr: the file is whole
+    # the USD sample of an output time is written after its log line: at most the last one missing
+    assert frames == pytest.approx(logged[:len(frames)]) and len(frames) >= len(logged) - 1
+    assert len(frames) >= 2  # more than the initial checkpoint's one sample
 
 @pytest.mark.parametrize("sig, code, words", [(signal.SIGINT, 130, "interrupted"),
                                                (signal.SIGTERM, 143, r"terminated \(SIGTERM\)")])
@@ -308,7 +325,7 @@ def test_disk_full_during_the_usd_save(tmp_path, monkeypatch, capsys):
 
     def save_or_fail(self):
         calls.append(self.path)
-        if len(calls) >= 2:  # the initial checkpoint's save goes through, the one at t = 0.05 fails
+        if len(calls) >= 2:  # the save at the output t = 0 goes through, the one at t = 0.05 fails
             enospc()
         save(self)
 

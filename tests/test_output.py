@@ -108,14 +108,17 @@ def test_usd_points_opens_with_time_samples(tmp_path):
         assert f.read(8) == b"PXR-USDC"  # binary crate
 
     stage = Usd.Stage.Open(str(path))
-    assert stage.GetTimeCodesPerSecond() == 1.0
-    assert stage.GetStartTimeCode() == times[0] and stage.GetEndTimeCode() == times[-1]
+    # one time code per frame, played at the simulation's speed: 1 / 0.025 s = 40 codes per second
+    assert stage.GetTimeCodesPerSecond() == pytest.approx(40.0) == stage.GetFramesPerSecond()
+    assert stage.GetStartTimeCode() == 0 and stage.GetEndTimeCode() == len(times) - 1
+    sim_time = stage.GetDefaultPrim().GetAttribute("wsph:time")
+    assert [sim_time.Get(k) for k in range(len(times))] == times  # the simulated time of each frame
     assert UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.z
     assert UsdGeom.GetStageMetersPerUnit(stage) == 1.0
     assert stage.GetDefaultPrim().GetPath() == "/wsph"
     geom = UsdGeom.Points(stage.GetPrimAtPath("/wsph/particles"))
     assert geom
-    assert list(geom.GetPointsAttr().GetTimeSamples()) == times
+    assert list(geom.GetPointsAttr().GetTimeSamples()) == list(range(len(times)))
     assert list(geom.GetWidthsAttr().Get()) == pytest.approx([0.01])
     assert geom.GetWidthsInterpolation() == UsdGeom.Tokens.constant
     pvapi = UsdGeom.PrimvarsAPI(geom.GetPrim())
@@ -123,15 +126,15 @@ def test_usd_points_opens_with_time_samples(tmp_path):
     assert pres.GetInterpolation() == UsdGeom.Tokens.vertex
     assert velo.GetInterpolation() == UsdGeom.Tokens.vertex
     assert str(velo.GetTypeName()) == "float3[]"
-    for t, n in zip(times, counts):
-        pts = np.array(geom.GetPointsAttr().Get(t))
+    for k, (t, n) in enumerate(zip(times, counts)):
+        pts = np.array(geom.GetPointsAttr().Get(k))
         snap = make_snap(n, t)
         assert pts.shape == (n, 3)
         np.testing.assert_allclose(pts[:, 0], snap["x"])
         np.testing.assert_array_equal(pts[:, 1], 0.0)
-        np.testing.assert_allclose(np.array(pres.Get(t)), snap["p"])
-        np.testing.assert_allclose(np.array(velo.Get(t))[:, 0], snap["u"])
-        assert len(geom.GetIdsAttr().Get(t)) == n
+        np.testing.assert_allclose(np.array(pres.Get(k)), snap["p"])
+        np.testing.assert_allclose(np.array(velo.Get(k))[:, 0], snap["u"])
+        assert len(geom.GetIdsAttr().Get(k)) == n
 
     # resume: re-read, drop later samples, continue, save
     again = USDPoints.load_existing(path, t_max=0.03)
@@ -141,8 +144,9 @@ def test_usd_points_opens_with_time_samples(tmp_path):
     stage = Usd.Stage.Open(str(path))
     stage.Reload()
     attr = UsdGeom.Points(stage.GetPrimAtPath("/wsph/particles")).GetPointsAttr()
-    assert list(attr.GetTimeSamples()) == [0.0, 0.025, 0.05]
-    assert len(attr.Get(0.05)) == 33
+    assert list(attr.GetTimeSamples()) == [0, 1, 2]
+    assert [stage.GetDefaultPrim().GetAttribute("wsph:time").Get(k) for k in range(3)] == [0.0, 0.025, 0.05]
+    assert len(attr.Get(2)) == 33
     with pytest.raises(ValueError):
         again.add(0.05, make_snap(3, ids=False))  # ids in all samples or none
 

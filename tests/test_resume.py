@@ -52,10 +52,13 @@ def pvd_times(folder) -> list:
 
 
 def usd_times(path) -> list:
+    """The simulated times [s] of the USD frames (one time code per frame: 0, 1, ...)."""
     from pxr import Usd, UsdGeom
 
     stage = Usd.Stage.Open(str(path))
-    return list(UsdGeom.Points(stage.GetPrimAtPath("/wsph/particles")).GetPointsAttr().GetTimeSamples())
+    codes = list(UsdGeom.Points(stage.GetPrimAtPath("/wsph/particles")).GetPointsAttr().GetTimeSamples())
+    assert codes == list(range(len(codes)))
+    return [stage.GetDefaultPrim().GetAttribute("wsph:time").Get(k) for k in codes]
 
 
 def run_cli(argv):

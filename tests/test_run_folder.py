@@ -174,15 +174,18 @@ def test_usd_opens_with_pxr(run):
     out, _ = run
     stage = Usd.Stage.Open(str(out / "particles.usd"))
     assert stage is not None
-    assert stage.GetTimeCodesPerSecond() == 1.0  # time codes are seconds
+    # one time code per output frame, played in real time: output every 0.05 s -> 20 codes per second
+    assert stage.GetTimeCodesPerSecond() == pytest.approx(1 / 0.05) == stage.GetFramesPerSecond()
     assert UsdGeom.GetStageUpAxis(stage) == UsdGeom.Tokens.z and UsdGeom.GetStageMetersPerUnit(stage) == 1.0
     points = [p for p in stage.Traverse() if p.IsA(UsdGeom.Points)]
     assert len(points) == 1
     geom = UsdGeom.Points(points[0])
     attr = geom.GetPointsAttr()
     times = attr.GetTimeSamples()
-    assert times == pytest.approx(OUTPUT_TIMES, abs=1e-12)
-    assert stage.GetStartTimeCode() == 0.0 and stage.GetEndTimeCode() == pytest.approx(0.2)
+    assert times == list(range(len(OUTPUT_TIMES)))
+    sim_time = stage.GetDefaultPrim().GetAttribute("wsph:time")  # the simulated time of each frame [s]
+    assert [sim_time.Get(k) for k in times] == pytest.approx(OUTPUT_TIMES, abs=1e-12)
+    assert stage.GetStartTimeCode() == 0.0 and stage.GetEndTimeCode() == len(OUTPUT_TIMES) - 1
     pv_api = UsdGeom.PrimvarsAPI(geom.GetPrim())
     for t in times:
         assert len(attr.Get(t)) == 316

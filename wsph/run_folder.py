@@ -60,7 +60,7 @@ CONFIG_KEYS = ("params", "t_end", "device", "particles")  # what a resume needs 
 _OWN = {
     "": (r"config\.json", r"log\.jsonl", r"particles\.usd", r"scene\.py", r"scene\.[0-9a-f]{12}\.py",
          r"\.write-test"),
-    "vtk": (r"particles\.pvd", r"particles_\d{6,}\.vtp"),
+    "vtk": (r"particles\.pvd", r"particles_\d{6,}\.vtp", r"solids\.pvd", r"solids_\d{6,}\.vtp"),
     "probes": tuple(rf"{g}\.csv" for g in PROBE_GROUPS),
     "figures": (rf"({'|'.join(FIGURE_FIELDS)})_t\d{{3,}}\.\d{{4}}\.png",  # and wsph plot's (wsph.plot):
                 rf"series_({'|'.join(PROBE_GROUPS)})\.png", r"spectrum_gauges\.png",
@@ -870,7 +870,7 @@ class RunFolder:
             usd = self.sub("particles.usd")
             if os.path.exists(usd):
                 try:
-                    point.usd = USDPoints.load_existing(usd, width=scene.dx, t_max=t)
+                    point.usd = USDPoints.load_existing(usd, width=scene.dx, t_max=t, outlines=scene.outlines())
                 except (ValueError, OSError, RuntimeError) as e:
                     raise _damaged(usd, e) from None
                 for ts, pts, *_ in point.usd.samples:
@@ -886,7 +886,7 @@ class RunFolder:
                     raise InputError(f"{usd} is missing and the VTK series cannot rebuild it (it holds "
                                      f"{len(frames)} frame(s) up to the checkpoint at t = {t:.6g} s, the log "
                                      f"{len(point.log)}): restore it, or start over with `wsph run ... --overwrite`")
-                point.usd = USDPoints(usd, width=scene.dx)
+                point.usd = USDPoints(usd, width=scene.dx, outlines=scene.outlines())
                 for te, name in frames:
                     path = self.sub("vtk", name)
                     try:

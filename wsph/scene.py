@@ -428,6 +428,13 @@ class Scene:
                         "moving": b.motion is not None} for b in self.bodies],
         }
 
+    def outlines(self) -> list:
+        """The solids as outlines for the VTK and USD files (``wsph.output.outlines``): the
+        container's walls, then each body's polygon; empty without solids."""
+        from .output.outlines import outlines_of
+
+        return outlines_of(self.geometry_record()) if self.container is not None or self.bodies else []
+
     def measurements_record(self) -> dict:
         """Every measurement's place and unit, as config.json records them (the sidecar of
         probes/<group>.csv, whose columns carry these names): probes (x, z) [m] and their

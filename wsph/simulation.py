@@ -199,7 +199,7 @@ class Simulation:
         self._probe_t_last = None  # time of the last probe sample taken (None: none yet)
         self._probe_latest = {}  # the last value of every probe column, for the log
         self._ckpt_next = scene.checkpoint_every_sim
-        self._vtk = self._usd = None
+        self._vtk = self._usd = self._vtk_solids = None
         self._fig_times = set()
         self.last_checkpoint = None
         self._last_ckpt_steps = None
@@ -324,16 +324,21 @@ class Simulation:
         from .output import USDPoints, VTKSeries
 
         o = self.scene.output
+        outlines = self._outlines = self.scene.outlines()
         if o.vtk:
-            self._vtk = VTKSeries(self.folder.sub("vtk")) if fresh else VTKSeries.open(self.folder.sub("vtk"), t_max=t_max)
+            vtk = self.folder.sub("vtk")
+            self._vtk = VTKSeries(vtk) if fresh else VTKSeries.open(vtk, t_max=t_max)
+            if outlines:
+                self._vtk_solids = (VTKSeries(vtk, prefix="solids") if fresh
+                                    else VTKSeries.open(vtk, t_max=t_max, prefix="solids"))
         if o.usd:
             usd_path = self.folder.sub("particles.usd")
             if usd is not None:
                 self._usd = usd
             elif not fresh and os.path.exists(usd_path):
-                self._usd = USDPoints.load_existing(usd_path, width=self.scene.dx, t_max=t_max)
+                self._usd = USDPoints.load_existing(usd_path, width=self.scene.dx, t_max=t_max, outlines=outlines)
             else:
-                self._usd = USDPoints(usd_path, width=self.scene.dx)
+                self._usd = USDPoints(usd_path, width=self.scene.dx, outlines=outlines)
 
     def _figure_times(self, t_end) -> set:
         if self.scene.output.figure_at:
@@ -373,18 +378,31 @@ class Simulation:
         self._last_output_t = t
         if self.folder is None:
             return record
-        self._submit(self._write_frame, record, snap,
+        solids = self.solver.solids
+        offsets = solids.solids.offset.numpy().copy() if solids.bodies else None  # the bodies' places now
+        self._submit(self._write_frame, record, snap, offsets,
                      any(abs(t - tf) <= 1e-9 * max(1.0, tf) for tf in self._fig_times))
         return record
 
-    def _write_frame(self, record, snap, figure):
-        """(The writer thread.) One output time's files: the log line, VTK, USD, figure."""
+    def _write_frame(self, record, snap, offsets, figure):
+        """(The writer thread.) One output time's files: the log line, the particles' and the
+        solids' VTK frames, the USD sample (the file saved with it: a run killed later leaves it
+        readable up to this frame), the figure."""
         t = record["t"]
-        self.folder.append_log(record)
-        if self._vtk is not None:
-            self._vtk.write(t, snap)
-        if self._usd is not None:
-            self._usd.add(t, snap)
+        try:
+            self.folder.append_log(record)
+            if self._vtk is not None:
+                self._vtk.write(t, snap)
+            if self._vtk_solids is not None:
+                self._vtk_solids.write_outlines(t, self._outlines, offsets)
+            if self._usd is not None:
+                self._usd.add(t, snap, offsets)
+                self._usd.save()
+        except OSError as e:
+            e.wsph_t = t  # the output time whose write failed (the message's time)
+            if e.filename is None and self._usd is not None and self._usd.unsaved:
+                e.filename = self._usd.path  # (pxr's failures name no file)
+            raise
         if figure:
             from .output import render_particles_png
 
@@ -490,7 +508,7 @@ class Simulation:
         if self.folder is None:
             return None
         self._drain()  # the probe rows and outputs up to this state on disk first
-        if self._usd is not None:
+        if self._usd is not None and self._usd.unsaved:
             with self._writing(self._usd.path):
                 self._usd.save()
         meta = {"t": self.solver.t, "t_end": t_end, "ckpt_next": self._ckpt_next}
@@ -547,7 +565,8 @@ class Simulation:
             path = e.filename or path or (self.folder.path if self.folder is not None else None)
             why = e.strerror or str(e)
             code = errno.errorcode.get(e.errno) if e.errno else None
-            t = self.solver.t
+            t = getattr(e, "wsph_t", None)  # a write of the output writer: its output time
+            t = self.solver.t if t is None else t
             ckpt = self.newest_checkpoint()
             raise OutputError(f"cannot write {path}: {why}" + (f" ({code})" if code else "")
                               + f" at t = {t:.6g} s; "
@@ -571,7 +590,7 @@ class Simulation:
             listing = "; ".join(f"id {i} {why} at ({p[0]:.4g}, {p[1]:.4g}) ({more})" for i, why, p, more in bad)
             kept = self.last_checkpoint or (self.folder.checkpoints()[-1] if self.folder and self.folder.checkpoints() else None)
             self._drain()  # the outputs up to the failure stay viewable
-            if self._usd is not None:
+            if self._usd is not None and self._usd.unsaved:
                 self._usd.save()
             raise RunError(f"run stopped at t = {t:.6g} s: {n} particle(s) invalid: {listing}"
                            + (f"; last good checkpoint: {kept}" if kept else ""),

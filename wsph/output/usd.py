@@ -5,22 +5,33 @@ File: binary crate (``usdc``) written under the ``.usd`` name, forced with the
 it opens with ``pxr.Usd.Stage.Open``. Written atomically by :meth:`USDPoints.save`.
 
 Stage: default prim ``/wsph`` (Xform) holding ``/wsph/particles`` (Points);
-``metersPerUnit = 1``, ``upAxis = Z``, ``timeCodesPerSecond = 1`` so that **a time
-code is the simulated time t in seconds** (sample keys are exactly the ``t`` passed to
-:meth:`add`); ``framesPerSecond`` = 1 / (median output interval) as a playback hint;
-``startTimeCode`` / ``endTimeCode`` = first / last output time.
+``metersPerUnit = 1``, ``upAxis = Z``. **One time code per output frame**: the k-th sample
+(k = 0, 1, ...) is at time code k, ``startTimeCode`` = 0, ``endTimeCode`` = the last frame,
+and ``timeCodesPerSecond`` = ``framesPerSecond`` = 1 / (median interval between the frames'
+simulated times), so that a viewer stepping by whole codes shows every frame and plays them at
+the simulation's speed (frames every ``output_every`` s: 1 / output_every codes per second).
+The simulated time of each frame is kept: the time-sampled double attribute ``wsph:time`` [s]
+of ``/wsph`` holds t at code k (the layer's ``customLayerData`` says so under
+``wsph:timeCodes``). A file written before this contract (time codes in seconds, no
+``wsph:time``) reads back with t = time code.
 
 Prim attributes (float32): ``points`` (x, 0, z) [m], time-sampled, any number of
 points per sample; ``extent`` time-sampled; ``widths`` = [width] [m] with constant
 interpolation (not time-sampled); ``ids`` (int64) time-sampled when snapshots carry
 ``id``; primvars ``pressure`` (float[], vertex) [Pa] and ``velocity`` (float3[],
-vertex) = (u, 0, w) [m/s], time-sampled. Outside the sampled interval or between
+vertex) = (u, 0, w) [m/s], time-sampled. The solids (``outlines``, ``wsph.output.outlines``): ``/wsph/solids`` (Xform) holds one Xform
+per outline, named after it (``container``, the bodies' names), each with a ``curves`` child
+(``UsdGeom.BasisCurves``, linear, one curve per wall run or body polygon, points (x, 0, z) [m],
+width = the particle width); a moving body's Xform has a translate op time-sampled at every
+frame (its displacement (dx, 0, dz) [m] from rest at that frame's time); the others are written
+once, unsampled. Outside the sampled interval or between
 samples USD holds the previous sample (no ``velocities`` attribute is authored, so
 renderers do not extrapolate positions).
 
-Snapshots are kept in memory until ``save``: about 28 bytes per particle and output
-(e.g. 100k particles x 500 outputs = 1.4 GB). ``pxr`` is imported only in ``save`` and
-``load_existing``.
+Snapshots are kept in memory and the whole file is written by each ``save``: about 28 bytes
+per particle and output (e.g. 100k particles x 500 outputs = 1.4 GB); a run saves it at every
+output time (on its output writer thread), so the cost of the saves grows with the square of
+the number of frames. ``pxr`` is imported only in ``save`` and ``load_existing``.
 """
 from __future__ import annotations
 
@@ -32,7 +43,10 @@ import numpy as np
 from .atomic import atomic_path
 from .vtk import check_snapshot
 
-__all__ = ["USDPoints", "require_usd"]
+__all__ = ["USDPoints", "require_usd", "TIME_ATTRIBUTE"]
+
+#: the attribute of the stage's top prim holding each frame's simulated time [s] at its time code
+TIME_ATTRIBUTE = "wsph:time"
 
 
 def require_usd() -> None:
@@ -52,27 +66,40 @@ class USDPoints:
     """Accumulate particle snapshots and save them as one time-sampled USD file.
 
     Parameters: ``path`` of the ``.usd`` file, ``width`` = particle diameter shown
-    [m] (use dx), ``prim_path`` of the Points prim.
+    [m] (use dx), ``prim_path`` of the Points prim, ``outlines`` the solids to draw
+    (``wsph.output.outlines.outlines_of``; default none).
     """
 
     def __init__(self, path: str | os.PathLike, width: float,
-                 prim_path: str = "/wsph/particles") -> None:
+                 prim_path: str = "/wsph/particles", outlines=()) -> None:
         if not width > 0:
             raise ValueError(f"USD point width must be > 0 m, got {width}")
         self.path = os.fspath(path)
         self.width = float(width)
         self.prim_path = prim_path
+        self.outlines = list(outlines or ())
         # each sample: (t [s], points (N,3) f4 [m], pressure (N,) f4 [Pa],
-        #               velocity (N,3) f4 [m/s], ids (N,) i8 or None)
+        #               velocity (N,3) f4 [m/s], ids (N,) i8 or None,
+        #               the bodies' displacements (B+1, 2) f8 [m] or None: at rest)
         self.samples: list[tuple] = []
+        self.unsaved = False  # samples added since the last save
 
     @property
     def times(self) -> list[float]:
-        """Sample times [s] (= time codes), in order."""
+        """Sample times [s] (simulated; the k-th is at time code k), in order."""
         return [s[0] for s in self.samples]
 
-    def add(self, t: float, snap: Mapping[str, np.ndarray]) -> None:
-        """Keep the snapshot at time ``t`` [s] (not written until :meth:`save`).
+    @staticmethod
+    def frame_rate(times) -> float:
+        """Frames per second of simulated time: 1 / the median interval between frames (1 for
+        fewer than two frames)."""
+        dts = np.diff(np.asarray(times, np.float64))
+        dts = dts[dts > 0]
+        return float(1.0 / np.median(dts)) if dts.size else 1.0
+
+    def add(self, t: float, snap: Mapping[str, np.ndarray], offsets=None) -> None:
+        """Keep the snapshot at time ``t`` [s] (not written until :meth:`save`), with the bodies'
+        displacements from rest then (``offsets`` (B + 1, 2) [m], as ``Solids.offset``).
 
         ``t`` must not be earlier than the last sample; an equal time replaces it.
         Either every snapshot carries ``id`` or none does.
@@ -91,7 +118,9 @@ class USDPoints:
         pts[:, 0], pts[:, 2] = s["x"], s["z"]
         vel = np.zeros((n, 3), np.float32)
         vel[:, 0], vel[:, 2] = s["u"], s["w"]
-        self.samples.append((t, pts, s["p"].astype(np.float32), vel, s.get("id")))
+        offs = None if offsets is None else np.asarray(offsets, np.float64).reshape(-1, 2).copy()
+        self.samples.append((t, pts, s["p"].astype(np.float32), vel, s.get("id"), offs))
+        self.unsaved = True
 
     write = add  # same verb as VTKSeries.write
 
@@ -102,20 +131,22 @@ class USDPoints:
         stage = Usd.Stage.CreateInMemory()
         UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
         UsdGeom.SetStageMetersPerUnit(stage, 1.0)
-        stage.SetTimeCodesPerSecond(1.0)
         times = self.times
-        if times:
-            stage.SetStartTimeCode(times[0])
-            stage.SetEndTimeCode(times[-1])
-            dts = np.diff(times)
-            dts = dts[dts > 0]
-            if dts.size:
-                stage.SetFramesPerSecond(float(1.0 / np.median(dts)))
+        fps = self.frame_rate(times)
+        stage.SetTimeCodesPerSecond(fps)
+        stage.SetFramesPerSecond(fps)
+        stage.SetStartTimeCode(0.0)
+        stage.SetEndTimeCode(float(max(len(times) - 1, 0)))
+        stage.GetRootLayer().customLayerData = {
+            "wsph:timeCodes": f"one per output frame (k = 0, 1, ...); the simulated time [s] of frame k is "
+                              f"the attribute {TIME_ATTRIBUTE} of the default prim at time code k"}
         top = Sdf.Path(self.prim_path).GetPrefixes()[0]  # /wsph
         if top != Sdf.Path(self.prim_path):
             UsdGeom.Xform.Define(stage, top)
         geom = UsdGeom.Points.Define(stage, self.prim_path)
         stage.SetDefaultPrim(stage.GetPrimAtPath(top))
+        time_attr = stage.GetPrimAtPath(top).CreateAttribute(TIME_ATTRIBUTE, Sdf.ValueTypeNames.Double, custom=True)
+        self._author_outlines(stage, top)
         geom.CreateWidthsAttr(Vt.FloatArray([self.width]))
         geom.SetWidthsInterpolation(UsdGeom.Tokens.constant)
         pv = UsdGeom.PrimvarsAPI(geom.GetPrim())
@@ -124,8 +155,9 @@ class USDPoints:
         points, extent = geom.CreatePointsAttr(), geom.CreateExtentAttr()
         ids_attr = geom.CreateIdsAttr() if self.samples and self.samples[0][4] is not None else None
         half = 0.5 * self.width
-        for t, pts, p, vel, ids in self.samples:
-            tc = Usd.TimeCode(t)
+        for k, (t, pts, p, vel, ids, _) in enumerate(self.samples):
+            tc = Usd.TimeCode(float(k))
+            time_attr.Set(float(t), tc)
             points.Set(Vt.Vec3fArray.FromNumpy(pts), tc)
             lo = pts.min(axis=0) - half if len(pts) else np.zeros(3)
             hi = pts.max(axis=0) + half if len(pts) else np.zeros(3)
@@ -134,6 +166,39 @@ class USDPoints:
             velo.Set(Vt.Vec3fArray.FromNumpy(vel), tc)
             if ids_attr is not None:
                 ids_attr.Set(Vt.Int64Array.FromNumpy(ids), tc)
+        self._export(stage)
+
+    def _author_outlines(self, stage, top) -> None:
+        """/wsph/solids: one Xform + BasisCurves per outline; moving ones translated per frame."""
+        from pxr import Gf, Sdf, Tf, Usd, UsdGeom, Vt
+
+        if not self.outlines:
+            return
+        root = top.AppendChild("solids")
+        UsdGeom.Xform.Define(stage, root)
+        for o in self.outlines:
+            xf = UsdGeom.Xform.Define(stage, root.AppendChild(Tf.MakeValidIdentifier(o.name)))
+            xf.GetPrim().CreateAttribute("wsph:name", Sdf.ValueTypeNames.String, custom=True).Set(o.name)
+            curves = UsdGeom.BasisCurves.Define(stage, xf.GetPath().AppendChild("curves"))
+            curves.CreateTypeAttr(UsdGeom.Tokens.linear)
+            pts = np.zeros((sum(len(v) for v in o.lines), 3), np.float32)
+            if o.lines:
+                xz = np.vstack(o.lines)
+                pts[:, 0], pts[:, 2] = xz[:, 0], xz[:, 1]
+            curves.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(pts))
+            curves.CreateCurveVertexCountsAttr(Vt.IntArray([len(v) for v in o.lines]))
+            curves.CreateWidthsAttr(Vt.FloatArray([self.width]))
+            curves.SetWidthsInterpolation(UsdGeom.Tokens.constant)
+            if len(pts):
+                curves.CreateExtentAttr(Vt.Vec3fArray([Gf.Vec3f(*map(float, pts.min(axis=0))),
+                                                       Gf.Vec3f(*map(float, pts.max(axis=0)))]))
+            if o.moving:
+                op = xf.AddTranslateOp()
+                for k, sample in enumerate(self.samples):
+                    d = sample[5][o.body] if sample[5] is not None else (0.0, 0.0)
+                    op.Set(Gf.Vec3d(float(d[0]), 0.0, float(d[1])), Usd.TimeCode(float(k)))
+
+    def _export(self, stage) -> None:
         with atomic_path(self.path) as tmp:
             try:
                 ok = stage.GetRootLayer().Export(tmp, "wsph particles", {"format": "usdc"})
@@ -143,11 +208,12 @@ class USDPoints:
                 raise OSError(f"USD export failed: {e}".strip()) from e
             if not ok:
                 raise OSError("USD export failed")
+        self.unsaved = False
 
     @classmethod
     def load_existing(cls, path: str | os.PathLike, width: float | None = None,
                       t_max: float | None = None,
-                      prim_path: str = "/wsph/particles") -> "USDPoints":
+                      prim_path: str = "/wsph/particles", outlines=()) -> "USDPoints":
         """Re-read the samples of an existing file to continue after a resume.
 
         Samples with t > ``t_max`` [s] (relative tolerance 1e-12) are dropped; the
@@ -158,8 +224,8 @@ class USDPoints:
         if not os.path.exists(path):
             if width is None:
                 raise FileNotFoundError(f"{path} does not exist and no width was given")
-            return cls(path, width, prim_path)
-        from pxr import Sdf, Usd, UsdGeom
+            return cls(path, width, prim_path, outlines)
+        from pxr import Sdf, Tf, Usd, UsdGeom
 
         # anonymous layer: not cached under the path, so a later save + reopen is fresh
         try:
@@ -175,25 +241,44 @@ class USDPoints:
             raise ValueError(f"{path} has no UsdGeom.Points prim at {prim_path}")
         if width is None:
             width = float(geom.GetWidthsAttr().Get()[0])
-        out = cls(path, width, prim_path)
+        out = cls(path, width, prim_path, outlines)
+        moving = {}  # body index -> the translate attribute of its outline's Xform
+        for o in out.outlines:
+            prim = stage.GetPrimAtPath(f"{geom.GetPath().GetPrefixes()[0]}/solids/{Tf.MakeValidIdentifier(o.name)}")
+            if o.moving and prim:
+                attr = prim.GetAttribute("xformOp:translate")
+                if attr and attr.HasAuthoredValue():
+                    moving[o.body] = attr
+        n_bodies = max((o.body for o in out.outlines), default=0) + 1
         pv = UsdGeom.PrimvarsAPI(geom.GetPrim())
         pres, velo = pv.GetPrimvar("pressure"), pv.GetPrimvar("velocity")
         ids_attr = geom.GetIdsAttr()
         has_ids = ids_attr.HasAuthoredValue()
         tol = 0.0 if t_max is None else 1e-12 * max(1.0, abs(t_max))
-        for t in geom.GetPointsAttr().GetTimeSamples():
+        time_attr = stage.GetPrimAtPath(geom.GetPath().GetPrefixes()[0]).GetAttribute(TIME_ATTRIBUTE)
+        codes = geom.GetPointsAttr().GetTimeSamples()
+        sim_times = [time_attr.Get(c) for c in codes] if time_attr and time_attr.HasAuthoredValue() else list(codes)
+        if any(v is None for v in sim_times):
+            raise ValueError(f"{path}: {TIME_ATTRIBUTE} has no value at every frame")
+        for code, t in zip(codes, sim_times):
             if t_max is not None and t > t_max + tol:
                 break
             try:
-                pts = np.array(geom.GetPointsAttr().Get(t), np.float32).reshape(-1, 3)
-                p = np.array(pres.Get(t), np.float32)
-                vel = np.array(velo.Get(t), np.float32).reshape(-1, 3)
-                ids = np.array(ids_attr.Get(t), np.int64) if has_ids else None
+                pts = np.array(geom.GetPointsAttr().Get(code), np.float32).reshape(-1, 3)
+                p = np.array(pres.Get(code), np.float32)
+                vel = np.array(velo.Get(code), np.float32).reshape(-1, 3)
+                ids = np.array(ids_attr.Get(code), np.int64) if has_ids else None
             except Exception as e:
                 raise ValueError(f"{path}: the sample at t = {t} cannot be read ({e})") from None
             if not (len(pts) == len(p) == len(vel) == (len(pts) if ids is None else len(ids))):
                 raise ValueError(f"{path}: the sample at t = {t} has points, pressure, velocity and ids of "
                                  f"different lengths ({len(pts)}, {len(p)}, {len(vel)}, "
                                  f"{'-' if ids is None else len(ids)})")
-            out.samples.append((float(t), pts, p, vel, ids))
+            offs = None
+            if moving:
+                offs = np.zeros((n_bodies, 2))
+                for b, attr in moving.items():
+                    v = attr.Get(code)
+                    offs[b] = (v[0], v[2]) if v is not None else (0.0, 0.0)
+            out.samples.append((float(t), pts, p, vel, ids, offs))
         return out

@@ -13,6 +13,11 @@ Point data: ``p`` [Pa], ``rho`` [kg/m^3], ``velocity`` [m/s] = (u, 0, w), ``id``
 when the snapshot has it, and any extra 1-D array of length N in the snapshot under its
 own key. Floats are stored as float32.
 
+The solids (``write_outlines``, a series of its own, ``folder/solids.pvd`` with
+``solids_NNNNNN.vtp`` frames beside the particles' ones): the container's walls and each body's
+polygon as polylines (cell data ``solid``: the outline's index in config.json's geometry
+order, container first; ``moving``), the moving bodies at their place at the frame's time.
+
 Files are written with pyvista when it is importable; otherwise (e.g. on a GPU machine
 without pyvista) a small built-in writer produces the same VTK XML PolyData
 (inline base64, uncompressed), which also takes empty snapshots (pyvista rejects
@@ -100,6 +105,26 @@ def _write_vtp_xml(path: str, pts: np.ndarray, data: dict[str, np.ndarray]) -> N
         f.write("".join(parts))
 
 
+def _write_lines_xml(path: str, lines: list, cell_data: dict[str, np.ndarray]) -> None:
+    """PolyData of polylines ``lines`` [(V, 2) (x, z)], one Lines cell each, as (x, 0, z)."""
+    pts = np.zeros((sum(len(v) for v in lines), 3), np.float32)
+    if lines:
+        xz = np.vstack(lines)
+        pts[:, 0], pts[:, 2] = xz[:, 0], xz[:, 1]
+    ends = np.cumsum([len(v) for v in lines]).astype(np.int64)
+    parts = ['<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.0" '
+             'byte_order="LittleEndian" header_type="UInt64">\n<PolyData>\n'
+             f'<Piece NumberOfPoints="{len(pts)}" NumberOfVerts="0" NumberOfLines="{len(lines)}" '
+             'NumberOfStrips="0" NumberOfPolys="0">\n<CellData>\n']
+    parts += [_data_array(k, v) for k, v in cell_data.items()]
+    parts.append("</CellData>\n<Points>\n" + _data_array("Points", pts) + "</Points>\n<Lines>\n")
+    parts.append(_data_array("connectivity", np.arange(len(pts), dtype=np.int64)))
+    parts.append(_data_array("offsets", ends))
+    parts.append("</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n")
+    with open(path, "x", encoding="ascii") as f:
+        f.write("".join(parts))
+
+
 def _write_vtp_pyvista(path: str, pts: np.ndarray, data: dict[str, np.ndarray]) -> None:
     import pyvista as pv
 
@@ -149,17 +174,37 @@ class VTKSeries:
 
         ``t`` must not be earlier than the last time; an equal time replaces it.
         """
+        pts, data = _point_arrays(check_snapshot(snap))
+        writer = _write_vtp_pyvista if len(pts) and self._use_pyvista() else _write_vtp_xml
+        return self._add_frame(t, lambda tmp: writer(tmp, pts, data))
+
+    def write_outlines(self, t: float, outlines: list, offsets=None) -> str:
+        """Write the solids' outlines (``wsph.output.outlines``) at time ``t`` [s], the moving ones
+        displaced by ``offsets`` ((B + 1, 2) [m], as ``Solids.offset``; None: at rest): one
+        polyline cell per wall run or body, cell data ``solid`` (the outline's index) and
+        ``moving`` (0/1). Built-in XML writer (pyvista not needed)."""
+        from .outlines import placed
+
+        lines, solid, moving = [], [], []
+        for k, o in enumerate(outlines):
+            for line in placed(o, offsets):
+                lines.append(line)
+                solid.append(k)
+                moving.append(int(o.moving))
+        cells = {"solid": np.array(solid, np.int32), "moving": np.array(moving, np.uint8)}
+        return self._add_frame(t, lambda tmp: _write_lines_xml(tmp, lines, cells))
+
+    def _add_frame(self, t: float, write) -> str:
+        """The next frame's file (``write(temporary path)``), then the pvd with it."""
         t = float(t)
         if self.entries and t < self.entries[-1][0]:
             raise ValueError(f"time {t} s is before the last output {self.entries[-1][0]} s")
         if self.entries and t == self.entries[-1][0]:
             self.entries.pop()
-        pts, data = _point_arrays(check_snapshot(snap))
         name = f"{self.prefix}_{len(self.entries):06d}.vtp"
         path = os.path.join(self.folder, name)
-        writer = _write_vtp_pyvista if len(pts) and self._use_pyvista() else _write_vtp_xml
         with atomic_path(path) as tmp:
-            writer(tmp, pts, data)
+            write(tmp)
         self.entries.append((t, name))
         self._write_pvd()
         return path
