@@ -1,4 +1,4 @@
-"""OpenUSD output: all particle snapshots of a run in one ``UsdGeom.Points`` prim.
+"""OpenUSD output: all particle snapshots of a run in one ``UsdGeom.Points`` prim, and the solids.
 
 File: binary crate (``usdc``) written under the ``.usd`` name, forced with the
 ``format=usdc`` file-format argument so ``USD_DEFAULT_FILE_FORMAT`` cannot change it;
