@@ -91,19 +91,7 @@ class ProbeCSV:
         vals = np.asarray(values, dtype=np.float64).ravel()
         if vals.shape[0] != len(self.names):
             raise ValueError(f"{self.path}: {vals.shape[0]} values for {len(self.names)} columns")
-        t = float(t)
-        if t < self.last_t:
-            raise ValueError(f"{self.path}: time {t} s is before the last row {self.last_t} s")
-        try:
-            self._f.write(",".join([repr(t)] + [repr(float(v)) for v in vals]) + "\n")
-            self._f.flush()
-            if self.fsync:
-                os.fsync(self._f.fileno())
-        except OSError as e:
-            if e.filename is None:
-                e.filename = self.path  # disk full...: name the file
-            raise
-        self.last_t = t
+        self.append_rows([t], vals.reshape(1, -1))
 
     def append_rows(self, t, values) -> None:
         """Append M rows (``t`` (M,) [s], ``values`` (M, K) in column order) in one write, then flush."""
@@ -114,8 +102,8 @@ class ProbeCSV:
         if vals.shape[1] != len(self.names):
             raise ValueError(f"{self.path}: {vals.shape[1]} values for {len(self.names)} columns")
         if t[0] < self.last_t or np.any(np.diff(t) < 0):
-            raise ValueError(f"{self.path}: rows at times {t[0]} .. {t[-1]} s are not after the last row "
-                             f"{self.last_t} s and increasing")
+            raise ValueError(f"{self.path}: time {t[0]} .. {t[-1]} s is before the last row {self.last_t} s "
+                             f"or not increasing")
         text = "".join(",".join(map(repr, [tk] + row)) + "\n" for tk, row in zip(t.tolist(), vals.tolist()))
         try:
             self._f.write(text)

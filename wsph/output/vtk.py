@@ -90,19 +90,30 @@ def _data_array(name: str, arr: np.ndarray) -> str:
             f'format="binary">{b64}</DataArray>\n')
 
 
-def _write_vtp_xml(path: str, pts: np.ndarray, data: dict[str, np.ndarray]) -> None:
-    n = pts.shape[0]
+def _write_polydata_xml(path: str, pts: np.ndarray, cells: str, ends: np.ndarray,
+                        point_data: dict[str, np.ndarray], cell_data: dict[str, np.ndarray]) -> None:
+    """VTK XML PolyData: ``pts`` (P, 3), cells of kind ``cells`` ("Verts" or "Lines") through the
+    points in order, cell k ending before point ``ends[k]``."""
+    n, counts = pts.shape[0], {"Verts": 0, "Lines": 0}
+    counts[cells] = len(ends)
     parts = ['<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.0" '
              'byte_order="LittleEndian" header_type="UInt64">\n<PolyData>\n'
-             f'<Piece NumberOfPoints="{n}" NumberOfVerts="{n}" NumberOfLines="0" '
-             'NumberOfStrips="0" NumberOfPolys="0">\n<PointData>\n']
-    parts += [_data_array(k, v) for k, v in data.items()]
-    parts.append("</PointData>\n<Points>\n" + _data_array("Points", pts) + "</Points>\n<Verts>\n")
+             f'<Piece NumberOfPoints="{n}" NumberOfVerts="{counts["Verts"]}" NumberOfLines="{counts["Lines"]}" '
+             'NumberOfStrips="0" NumberOfPolys="0">\n']
+    for tag, data in (("PointData", point_data), ("CellData", cell_data)):
+        if data:
+            parts += [f"<{tag}>\n"] + [_data_array(k, v) for k, v in data.items()] + [f"</{tag}>\n"]
+    parts.append("<Points>\n" + _data_array("Points", pts) + f"</Points>\n<{cells}>\n")
     parts.append(_data_array("connectivity", np.arange(n, dtype=np.int64)))
-    parts.append(_data_array("offsets", np.arange(1, n + 1, dtype=np.int64)))
-    parts.append("</Verts>\n</Piece>\n</PolyData>\n</VTKFile>\n")
+    parts.append(_data_array("offsets", np.asarray(ends, np.int64)))
+    parts.append(f"</{cells}>\n</Piece>\n</PolyData>\n</VTKFile>\n")
     with open(path, "x", encoding="ascii") as f:
         f.write("".join(parts))
+
+
+def _write_vtp_xml(path: str, pts: np.ndarray, data: dict[str, np.ndarray]) -> None:
+    """The particles: one vertex cell per point, their fields as point data."""
+    _write_polydata_xml(path, pts, "Verts", np.arange(1, pts.shape[0] + 1), data, {})
 
 
 def _write_lines_xml(path: str, lines: list, cell_data: dict[str, np.ndarray]) -> None:
@@ -111,18 +122,7 @@ def _write_lines_xml(path: str, lines: list, cell_data: dict[str, np.ndarray]) -
     if lines:
         xz = np.vstack(lines)
         pts[:, 0], pts[:, 2] = xz[:, 0], xz[:, 1]
-    ends = np.cumsum([len(v) for v in lines]).astype(np.int64)
-    parts = ['<?xml version="1.0"?>\n<VTKFile type="PolyData" version="1.0" '
-             'byte_order="LittleEndian" header_type="UInt64">\n<PolyData>\n'
-             f'<Piece NumberOfPoints="{len(pts)}" NumberOfVerts="0" NumberOfLines="{len(lines)}" '
-             'NumberOfStrips="0" NumberOfPolys="0">\n<CellData>\n']
-    parts += [_data_array(k, v) for k, v in cell_data.items()]
-    parts.append("</CellData>\n<Points>\n" + _data_array("Points", pts) + "</Points>\n<Lines>\n")
-    parts.append(_data_array("connectivity", np.arange(len(pts), dtype=np.int64)))
-    parts.append(_data_array("offsets", ends))
-    parts.append("</Lines>\n</Piece>\n</PolyData>\n</VTKFile>\n")
-    with open(path, "x", encoding="ascii") as f:
-        f.write("".join(parts))
+    _write_polydata_xml(path, pts, "Lines", np.cumsum([len(v) for v in lines]), {}, cell_data)
 
 
 def _write_vtp_pyvista(path: str, pts: np.ndarray, data: dict[str, np.ndarray]) -> None:
