@@ -259,6 +259,8 @@ class Measurements:
         wp.launch(km.probe_schedule, dim=1, device=self.device,
                   inputs=[sol.time, sol.t_stop, r.times, r.n_times, r.next, r.capacity, r.total],
                   outputs=[r.due, r.row, r.t, r.patch_sum, r.patch_count, len(self.patch_names), r.step_stop])
+        if self.device.is_cpu and not r.due.numpy()[0]:
+            return  # on the CPU (no graph, memory the host reads directly): no launches that would return at once
         self._launch_sampling(r)
 
     def schedule(self, times) -> None:
