@@ -225,3 +225,39 @@ def test_cuda_graph_advance_to_matches_plain():
     assert np_ == ng
     for k in FIELDS:
         assert diffs[k] == 0.0, f"field {k} differs by {diffs[k]:.3e} with a CUDA graph"
+
+
+def test_probe_ring_in_the_step_graph_matches_plain_launches_and_the_cpu(tmp_path):
+    """The probe schedule and sampling kernels inside the captured step graphs (one step and the
+    16-step block, ``FluidSolver.GRAPH_BLOCK``) write the same probe files as plain launches
+    (bitwise) and, near enough, as the CPU; same rows, same times. Tolerance against the CPU
+    (not measured yet): the pressures come from float32 densities, p = c0^2 (rho - rho0), whose
+    device differences grow over the run's ~150 steps to a few tens of rho ulps at most (6.1e-5
+    kg/m^3 each: about 1 Pa of the tank's 4 kPa), so 1e-3 of each pressure-like group's largest
+    value (loads: sums of those pressures); the gauges' elevations (Shepard-sum crossings) within
+    1e-3 dx."""
+    import os
+
+    import wsph
+    from wsph.output import read_probe_csv
+    from wsph.simulation import Simulation
+
+    tank = os.path.join(os.path.dirname(__file__), "scenes", "probed_tank.py")
+    files = {}
+    for name, device, use_graph in (("graph", "cuda", True), ("plain", "cuda", False), ("cpu", "cpu", False)):
+        scene = wsph.load_scene(tank, t_end=0.2, output_every=0.05, probe_every=0.007)
+        scene.set_output(vtk=False, usd=False)
+        sim = Simulation(scene, device=device, out=str(tmp_path / name), use_graph=use_graph)
+        sim.solver.chunk = 40  # chunks of 40 steps: the 16-step block graph replays
+        sim.run()
+        files[name] = {g: read_probe_csv(str(tmp_path / name / "probes" / f"{g}.csv"))
+                       for g in ("pressure", "dynamic_pressure", "patch", "gauges", "loads")}
+    for g, (names, t, vals) in files["graph"].items():
+        _, tp, vp = files["plain"][g]
+        _, tc, vc = files["cpu"][g]
+        assert np.array_equal(t, tp) and np.array_equal(vals, vp, equal_nan=True), g
+        assert np.array_equal(t, tc), g
+        tol = 1e-3 * 0.04 if g == "gauges" else 1e-3 * float(np.nanmax(np.abs(vc)))  # probed_tank: dx = 0.04 m
+        diff = float(np.nanmax(np.abs(vals - vc)))
+        print(f"\n[probe ring, {g}] graph = plain bitwise; CUDA - CPU max {diff:.3e} (tolerance {tol:.3e})")
+        assert np.array_equal(np.isnan(vals), np.isnan(vc)) and diff <= tol, g
