@@ -42,6 +42,8 @@ def _host_rows(arr, ncol: int, start: int, count: int) -> np.ndarray:
     out = wp.empty(count * ncol, dtype=arr.dtype, device="cpu")
     if count * ncol:
         wp.copy(out, arr, 0, start * ncol, count * ncol)
+        if arr.device.is_cuda:
+            wp.synchronize_stream(wp.get_stream(arr.device))  # the copy is on the host before it is read
     return out.numpy().reshape(count, ncol)
 
 
