@@ -433,7 +433,31 @@ class FluidSolver:
         the largest rho/rho0 - 1 (signed) with its place, the largest speed and max |u| / c0.
         ``fluid``: the current ``fluid()`` arrays, if the caller has them already."""
         d = fluid if fluid is not None else self.fluid()
+        return {**self.fluid_summary(d), **self.device_counts()}
+
+    def fluid_summary(self, d: dict) -> dict:
+        """The host's part of ``diagnostics`` (numpy on ``fluid()`` arrays ``d``, no device
+        access: what a run's output writer thread computes): the largest rho/rho0 - 1 with its
+        place, the largest speed and max |u| / c0, mass, energies, momentum."""
         m = d["mass"].astype(np.float64)
+        dev = d["rho"].astype(np.float64) / self.numerics.rho0 - 1.0
+        k = int(np.argmax(np.abs(dev)))
+        speed2 = d["u"].astype(np.float64) ** 2 + d["w"].astype(np.float64) ** 2
+        speed_max = float(np.sqrt(speed2.max()))
+        return {
+            "density_deviation_max": float(dev[k]),
+            "density_deviation_at": (float(d["x"][k]), float(d["z"][k])),
+            "speed_max": speed_max,
+            "mach_max": speed_max / self.numerics.c0,
+            "mass": float(m.sum()),
+            "kinetic_energy": float(0.5 * np.sum(m * speed2)),
+            "potential_energy": float(np.sum(m * self.numerics.gravity * d["z"].astype(np.float64))),
+            "momentum": (float(np.sum(m * d["u"])), float(np.sum(m * d["w"]))),
+        }
+
+    def device_counts(self) -> dict:
+        """The device's part of ``diagnostics``: the beta-band shares, the L-matrix fallbacks, the
+        ghost nodes' modes and the unserved ghost pairs (sorts the particles first)."""
         counts = wp.zeros(3, dtype=wp.int32, device=self.device)
         s, sol = self.state, self.solids
         self._begin()
@@ -450,19 +474,7 @@ class FluidSolver:
             unserved = int(n_un.numpy()[0])
             nodes = sol.mode_counts()
         total = max(int(c.sum()), 1)
-        dev = d["rho"].astype(np.float64) / self.numerics.rho0 - 1.0
-        k = int(np.argmax(np.abs(dev)))
-        speed2 = d["u"].astype(np.float64) ** 2 + d["w"].astype(np.float64) ** 2
-        speed_max = float(np.sqrt(speed2.max()))
         return {
-            "density_deviation_max": float(dev[k]),
-            "density_deviation_at": (float(d["x"][k]), float(d["z"][k])),
-            "speed_max": speed_max,
-            "mach_max": speed_max / self.numerics.c0,
-            "mass": float(m.sum()),
-            "kinetic_energy": float(0.5 * np.sum(m * speed2)),
-            "potential_energy": float(np.sum(m * self.numerics.gravity * d["z"].astype(np.float64))),
-            "momentum": (float(np.sum(m * d["u"])), float(np.sum(m * d["w"]))),
             "beta_bands": {"delta": c[0] / total, "hybrid": c[1] / total, "mc": c[2] / total},
             "renorm_fallbacks": int(self.renorm_fallback.numpy().sum()),
             "mls_fallbacks": nodes["shepard"] + nodes["dry"], "node_modes": nodes,

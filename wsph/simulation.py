@@ -349,45 +349,55 @@ class Simulation:
             return set()
         return {ts[int(i)] for i in np.linspace(0, len(ts) - 1, k).round()}
 
+    #: the log record's entries that the output writer thread fills in (numpy over every particle;
+    #: ``_complete_record``): None in the record handed to ``progress`` until then
+    HOST_ENTRIES = ("kinetic_energy", "potential_energy", "momentum", "density_deviation_max",
+                    "density_deviation_at", "density_share_over_1pc", "density_share_over_5pc", "speed_max",
+                    "mach_max", "particles_inside_solids")
+
     def _write_outputs(self, wall_start):
-        """The log record of this output time (returned), with the log line, VTK frame, USD
-        sample and figure handed to the output writer."""
+        """The log record of this output time (returned), and the job of the output writer that
+        completes it (``HOST_ENTRIES``) and writes the log line, VTK frames, USD sample and figure.
+        ``run()`` returns once the writer is done, so what it returns is complete."""
         sol = self.solver
         t = sol.t
         self._take_probes()  # the rows up to now, so that the record has the latest values
         snap = self.fluid()  # one host copy for the log's counts and the particle outputs
-        diag = sol.diagnostics(fluid=snap)
+        counts = sol.device_counts()
+        solids = sol.solids
+        offsets = solids.solids.offset.numpy().copy() if solids.bodies else None  # the bodies' places now
+        host = dict.fromkeys(self.HOST_ENTRIES)
         record = {
             "t": t, "dt": sol.last_dt, "steps": sol.step_count, "particles": sol.n,
-            "mass": diag["mass"], "kinetic_energy": diag["kinetic_energy"],
-            "potential_energy": diag["potential_energy"], "momentum": diag["momentum"],
-            "beta_bands": diag["beta_bands"], "renorm_fallbacks": diag["renorm_fallbacks"],
-            "mls_fallbacks": diag["mls_fallbacks"], "node_modes": diag["node_modes"],
-            "unserved_ghost_pairs": diag["unserved_ghost_pairs"], "particles_lost": sol.last_bad_count,
-            "particles_above_domain": sol.last_above_count,
-            "density_deviation_max": diag["density_deviation_max"],
-            "density_deviation_at": diag["density_deviation_at"],
-            **self.flow_density_shares(snap),
-            "speed_max": diag["speed_max"], "mach_max": diag["mach_max"],
-            "particles_inside_solids": self.particles_inside_solids(fluid=snap),
+            "mass": float(snap["mass"].astype(np.float64).sum()),
+            **{k: host[k] for k in ("kinetic_energy", "potential_energy", "momentum")},
+            **counts, "particles_lost": sol.last_bad_count, "particles_above_domain": sol.last_above_count,
+            **{k: host[k] for k in self.HOST_ENTRIES[3:]},
             "particles_kept_out": sol.take_kept_out(),
             "wall_s": wallclock.time() - wall_start,
         }
         if self.measure is not None:
             record["probes"] = {g: dict(v) for g, v in self._probe_latest.items()}
         self._last_output_t = t
-        if self.folder is None:
-            return record
-        solids = self.solver.solids
-        offsets = solids.solids.offset.numpy().copy() if solids.bodies else None  # the bodies' places now
-        self._submit(self._write_frame, record, snap, offsets,
-                     any(abs(t - tf) <= 1e-9 * max(1.0, tf) for tf in self._fig_times))
+        figure = any(abs(t - tf) <= 1e-9 * max(1.0, tf) for tf in self._fig_times)
+        self._submit(self._write_frame, record, snap, offsets, figure)
         return record
+
+    def _complete_record(self, record, snap, offsets):
+        """(The writer thread.) The ``HOST_ENTRIES`` of an output time's record, in place (keys kept)."""
+        summary = self.solver.fluid_summary(snap)
+        inside = self.particles_inside_solids(fluid=snap, offsets=offsets if self.solver.solids.n_ghosts else None)
+        values = {**summary, **self.flow_density_shares(snap), "particles_inside_solids": inside}
+        for k in self.HOST_ENTRIES:
+            record[k] = values[k]
 
     def _write_frame(self, record, snap, offsets, figure):
         """(The writer thread.) One output time's files: the log line, the particles' and the
         solids' VTK frames, the USD sample (the file saved with it: a run killed later leaves it
         readable up to this frame), the figure."""
+        self._complete_record(record, snap, offsets)
+        if self.folder is None:
+            return
         t = record["t"]
         try:
             self.folder.append_log(record)
@@ -719,11 +729,13 @@ class Simulation:
         return {"density_share_over_1pc": float(np.mean(np.abs(dev) > 0.01)),
                 "density_share_over_5pc": float(np.mean(np.abs(dev) > 0.05))}
 
-    def particles_inside_solids(self, depth: float = 0.0, fluid: dict | None = None) -> int:
+    def particles_inside_solids(self, depth: float = 0.0, fluid: dict | None = None, offsets="now") -> int:
         """Fluid particles more than ``depth`` [m] inside a solid (``wsph.bodies.penetration``:
         beyond the container's walls, or inside a body at its current position).
-        ``fluid``: the current ``fluid()`` arrays, if the caller has them already."""
+        ``fluid``: the current ``fluid()`` arrays, if the caller has them already; ``offsets``:
+        the bodies' displacements that go with them ((B + 1, 2), None: at rest; default: now)."""
         d = fluid if fluid is not None else self.fluid()
-        offsets = self.solver.solids.solids.offset.numpy() if self.solver.solids.n_ghosts else None
+        if isinstance(offsets, str):
+            offsets = self.solver.solids.solids.offset.numpy() if self.solver.solids.n_ghosts else None
         dist, _ = penetration(np.c_[d["x"], d["z"]], self.scene.container, self.scene.bodies, offsets)
         return int(np.sum(dist > depth))
