@@ -209,11 +209,15 @@ def penetration(x, container: ContainerSpec | None, bodies, offsets=None) -> tup
         walls = [k for k in range(poly.n_faces) if k not in container.open_faces]
         if walls:
             beyond = np.max(poly.signed(x)[:, walls], axis=1)
-            out = ~poly.contains(x, tol=0.0) & (beyond > 0)
+            cand = np.flatnonzero(beyond > 0)  # only these can be outside (the costly test below)
+            out = cand[~poly.contains(x[cand], tol=0.0)]
             depth[out], solid[out] = beyond[out], 0
     for i, b in enumerate(bodies):
         xb = x - (np.asarray(offsets[i + 1], dtype=np.float64) if offsets is not None else 0.0)
-        d = -np.max(b.polygon.signed(xb), axis=1)
-        deeper = (d > 0) & (d > depth)
-        depth[deeper], solid[deeper] = d[deeper], i + 1
+        lo, hi = b.polygon.vertices.min(axis=0), b.polygon.vertices.max(axis=0)
+        # a point outside the convex body's bounding box is outside the body (d < 0): not tested
+        near = np.flatnonzero(np.all((xb >= lo) & (xb <= hi), axis=1))
+        d = -np.max(b.polygon.signed(xb[near]), axis=1) if len(near) else np.zeros(0)
+        deeper = (d > 0) & (d > depth[near])
+        depth[near[deeper]], solid[near[deeper]] = d[deeper], i + 1
     return depth, solid
