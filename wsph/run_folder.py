@@ -60,7 +60,7 @@ CONFIG_KEYS = ("params", "t_end", "device", "particles")  # what a resume needs 
 _OWN = {
     "": (r"config\.json", r"log\.jsonl", r"particles\.usd", r"scene\.py", r"scene\.[0-9a-f]{12}\.py",
          r"\.write-test"),
-    "vtk": (r"particles\.pvd", r"particles_\d{6,}\.vtp"),
+    "vtk": (r"particles\.pvd", r"particles_\d{6,}\.vtp", r"solids\.pvd", r"solids_\d{6,}\.vtp"),
     "probes": tuple(rf"{g}\.csv" for g in PROBE_GROUPS),
     "figures": (rf"({'|'.join(FIGURE_FIELDS)})_t\d{{3,}}\.\d{{4}}\.png",  # and wsph plot's (wsph.plot):
                 rf"series_({'|'.join(PROBE_GROUPS)})\.png", r"spectrum_gauges\.png",
@@ -618,8 +618,15 @@ class RunFolder:
         return cfg
 
     def append_log(self, record: dict) -> None:
+        """log.jsonl rewritten atomically with one more line (the lines so far kept as text: one
+        record serialised per call, not the whole log)."""
+        lines = self.__dict__.get("_log_lines")
+        if lines is None or len(lines) != len(self.log) or (lines and lines[-1][1] is not self.log[-1]):
+            lines = [(json.dumps(r) + "\n", r) for r in self.log]
         self.log.append(record)
-        atomic_write_text(self.sub("log.jsonl"), "".join(json.dumps(r) + "\n" for r in self.log))
+        lines.append((json.dumps(record) + "\n", record))
+        self._log_lines = lines
+        atomic_write_text(self.sub("log.jsonl"), "".join(text for text, _ in lines))
 
     def read_log(self, strict: bool = True) -> list:
         """Every record of log.jsonl, checked: a line that is not a JSON object with a finite
@@ -863,7 +870,7 @@ class RunFolder:
             usd = self.sub("particles.usd")
             if os.path.exists(usd):
                 try:
-                    point.usd = USDPoints.load_existing(usd, width=scene.dx, t_max=t)
+                    point.usd = USDPoints.load_existing(usd, width=scene.dx, t_max=t, outlines=scene.outlines())
                 except (ValueError, OSError, RuntimeError) as e:
                     raise _damaged(usd, e) from None
                 for ts, pts, *_ in point.usd.samples:
@@ -879,7 +886,7 @@ class RunFolder:
                     raise InputError(f"{usd} is missing and the VTK series cannot rebuild it (it holds "
                                      f"{len(frames)} frame(s) up to the checkpoint at t = {t:.6g} s, the log "
                                      f"{len(point.log)}): restore it, or start over with `wsph run ... --overwrite`")
-                point.usd = USDPoints(usd, width=scene.dx)
+                point.usd = USDPoints(usd, width=scene.dx, outlines=scene.outlines())
                 for te, name in frames:
                     path = self.sub("vtk", name)
                     try:
