@@ -111,7 +111,7 @@ def test_quiet_prints_one_line_per_output_and_no_progress_bar(tmp_path):
     assert r.stdout.splitlines() == [
         f"done: t = 0.1000 s, {json.loads((out / 'log.jsonl').read_text().splitlines()[-1])['steps']} steps, "
         f"208 particles on cpu",
-        f"outputs in {out}/: config.json log.jsonl vtk/particles.pvd particles.usd figures/ checkpoints/"]
+        f"outputs in {out}/: config.json log.jsonl vtk/particles.pvd particles.usd figures/ checkpoints/"]  # no solids
 
 
 def test_progress_bar_shows_time_rate_and_eta(tmp_path):

@@ -449,7 +449,14 @@ def _summary(sim, record):
     f = sim.folder
     print(f"done: t = {sim.t:.4f} s, {sim.solver.step_count} steps, {sim.solver.n} particles on {sim.device}")
     if f is not None:
-        print(f"outputs in {f.path}/: config.json log.jsonl vtk/particles.pvd particles.usd figures/ checkpoints/")
+        names = ("config.json", "log.jsonl", "vtk/particles.pvd", "vtk/solids.pvd", "particles.usd", "probes/",
+                 "figures/", "checkpoints/")
+        def written(name):  # a file, or a folder with something in it
+            path = os.path.join(f.path, name.rstrip("/"))
+            return os.path.isfile(path) or (os.path.isdir(path) and bool(os.listdir(path)))
+
+        there = [n for n in names if written(n)]
+        print(f"outputs in {f.path}/: {' '.join(there)}")
 
 
 @contextlib.contextmanager
