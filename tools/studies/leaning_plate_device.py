@@ -2,20 +2,66 @@
 faces' loads against hydrostatics, to compare devices and the ghost lanes.
 
     [WSPH_GHOST_LANES=1] python -m tools.studies.leaning_plate_device --angle -45 --device cuda
+    python -m tools.studies.leaning_plate_device --angle -45 --device cuda --profile OUT.json
+
+``--profile``: also the pressure along both long faces (an MLS probe every dx on each, means over
+the loads window against rho g (h - z)) and the ghost nodes' modes (MLS, Shepard, dry, hidden) at
+the end, into a JSON: where along a face a device's load departs, and whether its nodes changed
+mode. Run at two angles (say -45 and -45.1) on both devices and compare the files.
 """
 import argparse
+import json
+
+
+def profile_run(angle, device, t_end, loads_from, every=0.02):
+    """{"faces": {face: {"z": [...], "p": [...], "p_hydrostatic": [...]}}, "node_modes": {...},
+    "loads": {face: [Fx, Fz]}} of the leaning plate at ``angle`` [deg] on ``device``."""
+    import numpy as np
+
+    from tests.cases import leaning_plate as lp
+    from wsph.simulation import Simulation
+
+    sc = lp.build(angle=angle, t_end=t_end)
+    sc.load("plate")
+    names = {f: sc.face_probes("plate", f, prefix=f"face{f}") for f in (1, 3)}
+    sc.set_probes(every)
+    sim = Simulation(sc, device=device)
+    sim.run(t_end=t_end, progress=None)
+    pr = sim.probes()
+    t = np.asarray(pr["pressure"]["t"])
+    keep = t >= loads_from - 1e-9
+    depth = {1: lp.DEPTHS[1], 3: lp.DEPTHS[0]}
+    faces = {}
+    for f, cols in names.items():
+        z = [p.z for p in sc.probes if p.name in cols]
+        p = [float(np.mean(np.asarray(pr["pressure"][c])[keep])) for c in cols]
+        faces[f] = {"z": z, "p": p, "p_hydrostatic": [1000.0 * 9.81 * max(depth[f] - zz, 0.0) for zz in z]}
+    lt = np.asarray(pr["loads"]["t"]) >= loads_from - 1e-9
+    loads = {f: [float(np.mean(np.asarray(pr["loads"][f"plate.face{f}.Fx"])[lt])),
+                 float(np.mean(np.asarray(pr["loads"][f"plate.face{f}.Fz"])[lt]))] for f in (1, 3)}
+    return {"angle": angle, "device": device, "faces": faces, "loads": loads,
+            "hydrostatic_loads": {f: list(v) for f, v in lp.hydrostatic_loads(angle).items()},
+            "node_modes": sim.solver.diagnostics()["node_modes"]}
 
 
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m tools.studies.leaning_plate_device", description=__doc__.splitlines()[0])
     p.add_argument("--angle", type=float, default=-45.0)
     p.add_argument("--device", default="cpu")
+    p.add_argument("--profile", default=None, help="write the faces' pressure profiles and node modes to this JSON")
     a = p.parse_args(argv)
     import warp as wp
 
     wp.config.quiet = True
     from tests.cases import leaning_plate as lp
 
+    if a.profile:
+        res = profile_run(a.angle, a.device, lp.SPAN, lp.LOADS_FROM)
+        with open(a.profile, "w") as f:
+            json.dump(res, f, indent=1)
+        print(f"angle {a.angle:g} device {a.device}: loads {res['loads']}, node modes {res['node_modes']} -> "
+              f"{a.profile}", flush=True)
+        return
     res = lp.run(a.angle, lp.SPAN, loads_from=lp.LOADS_FROM, device=a.device)
     for face, (fx, fz) in lp.hydrostatic_loads(a.angle).items():
         gx, gz = res["loads"][face]
