@@ -229,14 +229,210 @@ def zero_up_crossing_heights(t, eta):
     >= 0 at the next) to the next one, and its height is the highest minus the lowest elevation
     in between, H_i = max eta - min eta over [t_i, t_(i+1)). Samples that are not finite (a dry
     gauge) are dropped. Returns the heights in the record's order (empty: fewer than two
-    up-crossings, less than one whole wave)."""
+    up-crossings, less than one whole wave). The heights of ``zero_crossing_waves(t, eta, "up")``."""
     t, eta = np.asarray(t, dtype=float).ravel(), np.asarray(eta, dtype=float).ravel()
     if t.size != eta.size:
         raise ValueError("t and eta must have the same length")
     keep = np.isfinite(t) & np.isfinite(eta)
-    eta = eta[keep]
-    if eta.size < 3:
+    t, eta = t[keep], eta[keep]
+    if eta.size < 4:
         return np.zeros(0)
-    d = eta - eta.mean()
-    up = np.flatnonzero((d[:-1] < 0.0) & (d[1:] >= 0.0)) + 1  # first sample of each wave
-    return np.array([eta[a:b].max() - eta[a:b].min() for a, b in zip(up[:-1], up[1:])])
+    return zero_crossing_waves(t, eta, "up")[0]
+
+
+# -- gauge analysis: spectra, zero crossings, incident and reflected waves -----------------------
+def _uniform(t, eta):
+    """(dt, eta) on a uniform grid: a non-uniform series resampled linearly, same number of points."""
+    t, eta = _series(t, eta)
+    dt = np.diff(t)
+    if np.max(np.abs(dt - dt.mean())) > 1e-6 * dt.mean():
+        tu = np.linspace(t[0], t[-1], t.size)
+        return float(np.diff(tu).mean()), np.interp(tu, t, eta)
+    return float(dt.mean()), eta
+
+
+def variance_spectrum(t, eta, segment=None, overlap=0.5):
+    """One-sided variance density spectrum S(f) [m^2/Hz] of a gauge series by Welch's method (Welch 1967).
+
+    The series (mean removed; resampled onto a uniform grid if it is not uniform) is cut into
+    segments of ``segment`` seconds (default: the whole record, i.e. a Hann-windowed periodogram)
+    overlapping by ``overlap``; each segment is Hann-windowed (w_n) and
+        S_k = 2 |X_k|^2 dt / sum_n w_n^2     (k not 0 or Nyquist: not doubled there),
+    averaged over the segments, so sum_k S_k df = the variance of the series (Parseval, for the
+    window's power gain), df = 1 / (n_seg dt). More segments: less scatter (about 1/sqrt(count)
+    per bin), coarser df. Returns (f [Hz], S [m^2/Hz]).
+    """
+    dt, eta = _uniform(t, eta)
+    n = eta.size
+    m = n if segment is None else int(round(float(_positive("segment", segment)) / dt))
+    if m < 8 or m > n:
+        raise ValueError(f"segment must hold between 8 samples and the whole record, got {m} of {n}")
+    if not 0.0 <= overlap < 1.0:
+        raise ValueError(f"overlap must be in [0, 1), got {overlap}")
+    step = max(1, int(round(m * (1.0 - overlap))))
+    starts = range(0, n - m + 1, step)
+    win = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(m) / m)  # periodic Hann
+    scale = 2.0 * dt / np.sum(win**2)
+    eta = eta - eta.mean()
+    acc = np.zeros(m // 2 + 1)
+    count = 0
+    for s in starts:
+        seg = eta[s:s + m]
+        acc += np.abs(np.fft.rfft((seg - seg.mean()) * win)) ** 2
+        count += 1
+    S = scale * acc / count
+    S[0] *= 0.5
+    if m % 2 == 0:
+        S[-1] *= 0.5
+    return np.fft.rfftfreq(m, dt), S
+
+
+def spectral_moment(f, S, n, band=None):
+    """m_n = integral f^n S(f) df over ``band`` (f_lo, f_hi) [Hz] (default: every f > 0), a sum over the bins."""
+    f, S = np.asarray(f, dtype=float), np.asarray(S, dtype=float)
+    df = f[1] - f[0]
+    lo, hi = (0.0, np.inf) if band is None else band
+    sel = (f > 0.0) & (f >= lo) & (f <= hi)
+    return float(np.sum(f[sel] ** n * S[sel]) * df)
+
+
+def spectral_parameters(f, S, band=None) -> dict:
+    """Wave parameters of a variance spectrum (IAHR/PIANC 1986 list of sea state parameters):
+
+        Hm0 = 4 sqrt(m0),  Tp = 1 / f_p (f_p: the bin of the largest S, refined by the parabola
+        through it and its neighbours),  Tm-1,0 = m_-1 / m0,  Tm01 = m0 / m1,  Tm02 = sqrt(m0 / m2),
+
+    moments over ``band`` (f_lo, f_hi) [Hz] (``spectral_moment``). Returns a dict with those keys
+    ("Tm10" for Tm-1,0) and "m0".
+    """
+    f, S = np.asarray(f, dtype=float), np.asarray(S, dtype=float)
+    lo, hi = (0.0, np.inf) if band is None else band
+    sel = np.flatnonzero((f > 0.0) & (f >= lo) & (f <= hi))
+    if sel.size < 3:
+        raise ValueError("the band holds fewer than three frequency bins")
+    k = sel[np.argmax(S[sel])]
+    fp = f[k]
+    if sel[0] < k < sel[-1]:
+        a, b, c = S[k - 1], S[k], S[k + 1]
+        den = a - 2.0 * b + c
+        if den < 0.0:
+            fp = f[k] + 0.5 * (a - c) / den * (f[1] - f[0])
+    m = {n: spectral_moment(f, S, n, band) for n in (-1, 0, 1, 2)}
+    return {"m0": m[0], "Hm0": 4.0 * np.sqrt(m[0]), "Tp": 1.0 / fp, "Tm10": m[-1] / m[0], "Tm01": m[0] / m[1],
+            "Tm02": np.sqrt(m[0] / m[2])}
+
+
+def zero_crossing_waves(t, eta, crossing="down"):
+    """Individual waves of a gauge series by the zero-down- (or up-) crossing method (Goda 2010, sec. 2.1).
+
+    Zero is the series' mean; a wave runs from one crossing to the next (crossing instants
+    interpolated linearly), its height H = max - min of eta between them, its period the time
+    between them. Returns (H (M,), T (M,)) of the M whole waves.
+    """
+    t, eta = _series(t, eta)
+    if crossing not in ("down", "up"):
+        raise ValueError(f"crossing must be 'down' or 'up', got {crossing!r}")
+    e = eta - eta.mean()
+    s = -e if crossing == "down" else e
+    k = np.flatnonzero((s[:-1] < 0.0) & (s[1:] >= 0.0))  # s crosses zero upward between k and k + 1
+    tc = t[k] - s[k] * (t[k + 1] - t[k]) / (s[k + 1] - s[k])
+    H = np.array([e[a + 1:b + 1].max() - e[a + 1:b + 1].min() for a, b in zip(k[:-1], k[1:])])
+    return H, np.diff(tc)
+
+
+def wave_height_statistics(t, eta, crossing="down") -> dict:
+    """Zero-crossing statistics (Goda 2010): H1/3 (mean of the highest third of the waves), Hmax,
+    Hmean, T1/3 (mean period of those highest third), Tmean and the number of waves.
+    Keys: "H13", "Hmax", "Hmean", "T13", "Tmean", "waves"."""
+    H, T = zero_crossing_waves(t, eta, crossing)
+    if H.size < 3:
+        raise ValueError(f"the series holds {H.size} whole waves: need at least 3")
+    order = np.argsort(H)[::-1]
+    third = order[: max(1, H.size // 3)]
+    return {"H13": float(H[third].mean()), "Hmax": float(H.max()), "Hmean": float(H.mean()),
+            "T13": float(T[third].mean()), "Tmean": float(T.mean()), "waves": int(H.size)}
+
+
+def incident_reflected(t, etas, x, h, band=None, g=G, min_spacing=0.05):
+    """Incident and reflected waves from gauges at x_p (p = 1..P >= 2) in depth h, linear theory.
+
+    At each frequency f of the records' common Fourier transform, with k(f) the linear wave
+    number, the complex amplitudes B_p of the gauges are
+        B_p = A_I exp(-i k x_p) + A_R exp(+i k x_p)
+    (incident wave travelling to +x). With two gauges this is solved exactly (Goda & Suzuki 1976,
+    eq. 6); with three or more, by least squares (Mansard & Funke 1980, eqs. 8-11). Frequencies
+    where the gauges cannot tell the two waves apart (Goda & Suzuki's singular points, k dx = n pi:
+    every gauge pair within ``min_spacing`` wavelength of a multiple of half a wavelength) are left
+    out. The records are taken over their whole common span (whole periods of a regular wave
+    leave no leakage).
+
+    Returns a dict: "f", "incident" and "reflected" amplitude spectra |A_I|, |A_R| [m] at the
+    frequencies used, the incident and reflected variances m0 over ``band`` (sum of |A|^2 / 2),
+    "Hm0_incident", "Hm0_reflected" (4 sqrt(m0)) and "Kr" = sqrt(m0_R / m0_I).
+    """
+    etas = [np.asarray(e, dtype=float).ravel() for e in etas]
+    x = np.asarray(x, dtype=float).ravel()
+    if len(etas) < 2 or len(etas) != x.size:
+        raise ValueError("incident_reflected needs two or more gauge records and their positions")
+    if np.unique(np.round(x, 12)).size != x.size:
+        raise ValueError("incident_reflected: two gauges at the same x")
+    h = float(_positive("h", h))
+    series = [_uniform(t, e) for e in etas]
+    dt = series[0][0]
+    B = np.array([np.fft.rfft(e - e.mean()) for _, e in series]) * 2.0 / len(series[0][1])
+    f = np.fft.rfftfreq(len(series[0][1]), dt)
+    lo, hi = (0.0, np.inf) if band is None else band
+    keep = (f > 0.0) & (f >= lo) & (f <= hi)
+    f, B = f[keep], B[:, keep]
+    k = np.asarray(wave_number(1.0 / f, h, g))
+    # pairs of gauges: k dx / pi must stay min_spacing * 2 away from an integer for one pair at least
+    dxs = np.abs(x[:, None] - x[None, :])[np.triu_indices(x.size, 1)]
+    q = k[:, None] * dxs[None, :] / np.pi
+    ok = np.any(np.abs(q - np.round(q)) > 2.0 * min_spacing, axis=1)
+    f, B, k = f[ok], B[:, ok], k[ok]
+    AI, AR = np.empty(f.size, complex), np.empty(f.size, complex)
+    for j in range(f.size):
+        M = np.column_stack([np.exp(-1j * k[j] * x), np.exp(1j * k[j] * x)])
+        AI[j], AR[j] = np.linalg.lstsq(M, B[:, j], rcond=None)[0]
+    m0i, m0r = float(np.sum(np.abs(AI) ** 2) / 2.0), float(np.sum(np.abs(AR) ** 2) / 2.0)
+    return {"f": f, "incident": np.abs(AI), "reflected": np.abs(AR), "m0_incident": m0i, "m0_reflected": m0r,
+            "Hm0_incident": 4.0 * np.sqrt(m0i), "Hm0_reflected": 4.0 * np.sqrt(m0r),
+            "Kr": float(np.sqrt(m0r / m0i)) if m0i > 0 else float("nan")}
+
+
+# -- irregular seas ---------------------------------------------------------------------------------
+def jonswap_spectrum(f, Hm0, Tp, gamma=3.3, g=G):
+    """JONSWAP variance density S(f) [m^2/Hz] (Hasselmann et al. 1973) in its Hm0, Tp form
+    (Goda 2010, eq. 2.12):
+
+        S(f) = beta Hm0^2 Tp^-4 f^-5 exp(-1.25 (Tp f)^-4) gamma^exp(-(Tp f - 1)^2 / (2 sigma^2)),
+        sigma = 0.07 (f <= 1/Tp), 0.09 (f > 1/Tp),
+
+    beta set so that the integral over 0 < f < inf is (Hm0/4)^2 exactly (numerically, here,
+    rather than Goda's fitted beta_J). gamma = 1 is the Pierson-Moskowitz spectrum
+    (``pierson_moskowitz_spectrum``). ``g`` is not used (the Hm0, Tp form needs none); kept for
+    a uniform signature.
+    """
+    f = np.asarray(f, dtype=float)
+    Hm0, Tp, gamma = float(_positive("Hm0", Hm0)), float(_positive("Tp", Tp)), float(_positive("gamma", gamma))
+    if gamma < 1.0:
+        raise ValueError(f"gamma must be >= 1, got {gamma}")
+
+    def shape(ff):
+        ff = np.asarray(ff, dtype=float)
+        out = np.zeros_like(ff)
+        pos = ff > 0
+        q = Tp * ff[pos]
+        sigma = np.where(q <= 1.0, 0.07, 0.09)
+        out[pos] = q**-5 * np.exp(-1.25 * q**-4) * gamma ** np.exp(-((q - 1.0) ** 2) / (2.0 * sigma**2))
+        return out
+
+    fq = np.linspace(0.0, 20.0 / Tp, 200001)[1:]  # the tail beyond 20 fp holds < 1e-6 of m0
+    m0_shape = np.sum(shape(fq)) * (fq[1] - fq[0])
+    return _out(shape(f) * (Hm0 / 4.0) ** 2 / m0_shape)
+
+
+def pierson_moskowitz_spectrum(f, Hm0, Tp):
+    """Pierson & Moskowitz (1964) spectrum S(f) = (5/16) Hm0^2 fp^4 f^-5 exp(-1.25 (fp/f)^4):
+    ``jonswap_spectrum`` with gamma = 1."""
+    return jonswap_spectrum(f, Hm0, Tp, gamma=1.0)
