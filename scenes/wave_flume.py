@@ -3,7 +3,8 @@
 The piston stroke is chosen by Biesel's transfer function for the target wave
 height H; ``second_order=True`` adds Madsen's (1971) correction that suppresses the
 free second harmonic. The far end is a vertical wall: compare gauges before the
-reflection comes back (``wsph.waves`` has the theory).
+reflection comes back (``wsph.waves`` has the theory), or put a damping zone before it
+(``damping_length`` > 0, about one wavelength) that absorbs the waves.
 
     wsph run scenes/wave_flume.py --set T=1.0 --set h=0.3 --set H=0.03
 """
@@ -12,10 +13,13 @@ from wsph.motion import PistonSine
 
 
 def build(h=0.3, T=1.0, H=0.03, L=4.0, dx=0.01, second_order=True, ramp_periods=2.0, start="sine",
-          gauges_in_depths="1,2,3,4,6,8", t_end=8.0, output_every=0.1, probe_every=0.02, diffusion="hybrid"):
+          gauges_in_depths="1,2,3,4,6,8", t_end=8.0, output_every=0.1, probe_every=0.02, diffusion="hybrid",
+          damping_length=0.0, damping_strength=None):
     """h [m] depth, T [s] period, H [m] target height, L [m] flume length, dx [m] spacing,
     start: the paddle's start ("sine" or "rest", ``wsph.motion.PistonSine``) with a ramp of
-    ramp_periods T, gauges_in_depths: gauge distances from the paddle in units of h."""
+    ramp_periods T, gauges_in_depths: gauge distances from the paddle in units of h,
+    damping_length [m] a damping zone ending at the far wall (0: none), damping_strength [1/s]
+    its largest rate (default ``wsph.absorption.DEFAULT_DAMPING_STRENGTH``)."""
     motion = PistonSine.for_wave(H, T, h, second_order=second_order, ramp=ramp_periods * T, start=start)
     scene = wsph.Scene(name="wave_flume", dx=dx, t_end=t_end, still_water=h)
     back = 0.5 * motion.stroke + abs(motion.e2) + 8 * dx  # room behind the paddle for its backstroke
@@ -26,6 +30,8 @@ def build(h=0.3, T=1.0, H=0.03, L=4.0, dx=0.01, second_order=True, ramp_periods=
     scene.piston(0.0, 0.0, top, motion)
     scene.set_numerics(diffusion=diffusion)
     scene.fluid_block(0.0, L, 0.0, h)
+    if damping_length > 0:
+        scene.damping_zone(L - damping_length, L, **({} if damping_strength is None else {"strength": damping_strength}))
     for d in str(gauges_in_depths).split(","):
         d = float(d)
         scene.gauge(f"x{d:g}h", d * h)

@@ -8,7 +8,8 @@ al. 2015) is, all on the device:
 2. stage 1: renormalised density gradients G_i (eq. 5), rates with the diffusive
    term D_i (eq. 2-9), which is stored;
 3. dt from max |u| and max |du/dt| (device reduction), clipped to the stop time;
-4. stages 2-4 with D_i frozen; RK4 update; (with ``Numerics.keep_out``, particles
+4. stages 2-4 with D_i frozen; RK4 update; the velocity relaxed in damping zones
+   (``wsph.absorption``); (with ``Numerics.keep_out``, particles
    inside a static body put back on its nearest face); t += dt.
 
 On CUDA the step is captured once as a CUDA graph and replayed; the host reads
@@ -24,6 +25,7 @@ import numpy as np
 import warp as wp
 
 from .errors import InputError
+from .kernels import absorption as kabs
 from .kernels import checks as kchecks
 from .kernels import fluid as kfluid
 from .kernels import integrate as kint
@@ -107,6 +109,7 @@ class FluidSolver:
                domain); default: the initial extent with half its span on every side.
     rate_lanes: threads per particle in the neighbour passes; default ``choose_rate_lanes``.
     ids      : (N,) the particles' ids (a permutation of 0..N-1); default 0..N-1 in the given order.
+    damping  : damping zones (``wsph.absorption.DampingZone``): the velocity relaxed after each step.
 
     The particle arrays are re-sorted by cell at every step: index i of the state
     arrays is not a particle's identity (``ids`` is); ``fluid()`` returns id order.
@@ -122,7 +125,7 @@ class FluidSolver:
     MAX_RATE_LANES = 4
 
     def __init__(self, numerics: Numerics, x, u, rho, mass=None, device=None, use_graph=True, chunk=200,
-                 solids=None, bounds=None, rate_lanes=None, ids=None):
+                 solids=None, bounds=None, rate_lanes=None, ids=None, damping=()):
         if numerics.c0 is None:
             raise InputError("FluidSolver needs numerics with c0 resolved (Numerics.with_sound_speed)")
         self.numerics = numerics
@@ -159,6 +162,8 @@ class FluidSolver:
         self.last_above_count = 0
         self.kept_out = wp.zeros(1, dtype=wp.int32, device=self.device)
         static = [k + 1 for k, b in enumerate(self.solids.bodies) if b.motion is None]
+        zones = np.array([(z.x0, z.x1, z.strength) for z in damping], dtype=np.float32).reshape(-1, 3)
+        self._damping = wp.array(zones, dtype=wp.vec3, device=self.device) if len(zones) else None
         self._keep_out_bodies = (wp.array(np.array(static, dtype=np.int32), dtype=wp.int32, device=self.device)
                                  if numerics.keep_out and static else None)
 
@@ -270,6 +275,9 @@ class FluidSolver:
                   inputs=[self.x0, self.u0, self.rho0, self.kx, self.ku, self.krho,
                           self.acc_x, self.acc_u, self.acc_rho, self.dt],
                   outputs=[s.x, s.u, s.rho])
+        if self._damping is not None:
+            wp.launch(kabs.relax_velocity, dim=self.n, device=self.device, inputs=[s.x, self.dt, self._damping],
+                      outputs=[s.u])
         if self._keep_out_bodies is not None:
             wp.launch(kchecks.keep_out_of_static_bodies, dim=self.n, device=self.device,
                       inputs=[s.x, s.u, self.solids.solids, self._keep_out_bodies], outputs=[self.kept_out])

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
-from .waves import biesel_height_to_stroke, madsen_second_order_amplitude, wave_number
+from .waves import biesel_height_to_stroke, irregular_components, madsen_second_order_amplitude, wave_number
 
 
 def _ramp(t, t_ramp):
@@ -167,6 +167,38 @@ class TimeSeries:
         a = ddr * f + 2 * dr * df + r * ddf
         z = np.zeros_like(t)
         return np.c_[x, z], np.c_[v, z], np.c_[a, z]
+
+
+def irregular_piston(Hm0, Tp, h, duration, band=None, gamma=3.3, seed=0, spectrum="jonswap", ramp=None,
+                     repeat=None, samples_per_period=40, g=9.81) -> TimeSeries:
+    """The piston motion of an irregular sea (``wsph.waves.irregular_components``) as a
+    ``TimeSeries`` over [0, duration]: each component's stroke from Biesel's transfer function,
+
+        x_p(t) = sum_n (a_n / m1(k_n h)) sin(2 pi f_n t + phi_n),   m1 = H/S (``biesel_height_to_stroke``),
+
+    so that far from the paddle eta = sum_n a_n cos(2 pi f_n t - k_n x + phi_n) (the wave's crest
+    comes with the paddle's largest forward speed). The components repeat after ``repeat``
+    seconds (df = 1 / repeat; default ``duration``), so a record over a whole repeat period
+    carries the target m0 exactly; the series covers [0, duration] (the run's span), is
+    sampled ``samples_per_period`` times per period of the band's highest frequency and
+    multiplied by the smooth ramp over ``ramp`` seconds (default 2 Tp). The second-order (bound
+    long wave and sub/super-harmonic) paddle correction is not applied: the sea is linear.
+    Bad input is an InputError.
+    """
+    try:
+        f, a, phi = irregular_components(Hm0, Tp, duration if repeat is None else repeat, band, gamma, seed, spectrum)
+        m1 = np.asarray(biesel_height_to_stroke(np.atleast_1d(wave_number(1.0 / f, h, g)), h))
+    except ValueError as e:
+        raise InputError(f"irregular sea: {e}") from None
+    if not (samples_per_period >= 8):
+        raise InputError(f"irregular sea: samples_per_period must be >= 8, got {samples_per_period}")
+    if not (math.isfinite(duration) and duration > 0):
+        raise InputError(f"irregular sea: duration must be > 0 s, got {duration}")
+    step = 1.0 / (float(f.max()) * samples_per_period)
+    t = np.arange(0.0, float(duration) + 0.5 * step, step)
+    x = np.concatenate([np.sin(2.0 * np.pi * np.outer(tb, f) + phi) @ (a / m1)  # in blocks: an hour of
+                        for tb in np.array_split(t, max(1, t.size // 4096))])  # waves has ~1e4 components
+    return TimeSeries(t, x, ramp=2.0 * float(Tp) if ramp is None else float(ramp))
 
 
 def motion_table(motion):

@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .absorption import DEFAULT_DAMPING_STRENGTH, DampingZone
 from .bodies import SLIP, BodySpec, ContainerSpec, Layout, check_solids, holds_site
 from .catalogue import find_scene
 from .errors import InputError
@@ -158,6 +159,7 @@ class Scene:
     patches: list = field(default_factory=list)
     gauges: list = field(default_factory=list)
     loads: list = field(default_factory=list)
+    damping_zones: list = field(default_factory=list)
     probe_every: float | None = None
     figure_bounds: tuple | None = None  # (xmin, xmax, zmin, zmax) of the PNG figures; None: all fluid
     numerics_overrides: dict = field(default_factory=dict)
@@ -276,6 +278,16 @@ class Scene:
         d = self.dx
         return self.body(name, [(x_face - 6 * d, z0 - 4 * d), (x_face, z0 - 4 * d), (x_face, z1),
                                 (x_face - 6 * d, z1)], ghosts="classical", motion=motion, wet_faces=(1,))
+
+    # -- wave absorption ---------------------------------------------------------------
+    def damping_zone(self, x0, x1, strength=DEFAULT_DAMPING_STRENGTH) -> "Scene":
+        """A damping zone (passive absorption, ``wsph.absorption``): over x0 -> x1 [m] the velocity
+        relaxes towards rest at a rate growing from 0 at x0 to ``strength`` [1/s] at x1 as
+        ((x - x0) / (x1 - x0))^2; no particle is removed (the mass is exact). Put it at the far
+        end of a flume, about one wavelength long (x1 at the end wall), so that the waves are
+        absorbed there rather than reflected."""
+        self.damping_zones.append(DampingZone(x0, x1, strength))
+        return self
 
     # -- measurements ----------------------------------------------------------------
     def _new_name(self, name):
@@ -426,6 +438,7 @@ class Scene:
                                                   "open_faces": sorted(int(k) for k in c.open_faces), "slip": c.slip},
             "bodies": [{"name": b.name, "vertices": b.polygon.vertices.tolist(), "ghosts": b.ghosts, "slip": b.slip,
                         "moving": b.motion is not None} for b in self.bodies],
+            "damping_zones": [z.record() for z in self.damping_zones],
         }
 
     def outlines(self) -> list:

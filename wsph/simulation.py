@@ -183,7 +183,8 @@ class Simulation:
 
             solids = build_solids(scene.container, scene.bodies, self.numerics, self.device)
         self.solver = FluidSolver(self.numerics, x, u, rho, mass=rho * scene.dx**2, device=self.device,
-                                  solids=solids, use_graph=use_graph, bounds=scene.domain, ids=ids)
+                                  solids=solids, use_graph=use_graph, bounds=scene.domain, ids=ids,
+                                  damping=scene.damping_zones)
         if _resume is None:
             self._check_initial_state()
         self.t_end = scene.t_end

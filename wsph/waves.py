@@ -436,3 +436,52 @@ def pierson_moskowitz_spectrum(f, Hm0, Tp):
     """Pierson & Moskowitz (1964) spectrum S(f) = (5/16) Hm0^2 fp^4 f^-5 exp(-1.25 (fp/f)^4):
     ``jonswap_spectrum`` with gamma = 1."""
     return jonswap_spectrum(f, Hm0, Tp, gamma=1.0)
+
+
+#: the spectra of ``irregular_components``
+SEA_SPECTRA = ("jonswap", "pierson_moskowitz")
+
+
+def irregular_components(Hm0, Tp, repeat, band=None, gamma=3.3, seed=0, spectrum="jonswap"):
+    """The components of a linear irregular sea: frequencies f_n [Hz], amplitudes a_n [m] and
+    phases phi_n of  eta(x, t) = sum_n a_n cos(2 pi f_n t - k_n x + phi_n).
+
+    f_n = n / repeat (n integer) inside ``band`` (f_lo, f_hi) [Hz] (default 0.5 fp to 3 fp), so
+    the sea repeats after ``repeat`` seconds; a_n = sqrt(2 S(f_n) df) (deterministic amplitudes:
+    the random-phase method, Tucker et al. 1984), S the JONSWAP spectrum with ``gamma``
+    (``spectrum="jonswap"``) or the Pierson-Moskowitz one, scaled by one factor so that the band
+    carries m0 = sum a_n^2 / 2 = (Hm0/4)^2 exactly; phi_n uniform on [0, 2 pi) from
+    ``numpy.random.default_rng(seed)``, so a seed gives the same sea everywhere.
+    """
+    Hm0, Tp, repeat = float(_positive("Hm0", Hm0)), float(_positive("Tp", Tp)), float(_positive("repeat", repeat))
+    if spectrum not in SEA_SPECTRA:
+        raise ValueError(f"spectrum must be one of {SEA_SPECTRA}, got {spectrum!r}")
+    lo, hi = (0.5 / Tp, 3.0 / Tp) if band is None else (float(band[0]), float(band[1]))
+    if not (0.0 < lo < 1.0 / Tp < hi):
+        raise ValueError(f"band (f_lo, f_hi) = ({lo}, {hi}) Hz must hold the peak frequency 1/Tp = {1.0 / Tp:.4g} Hz")
+    n = np.arange(int(np.ceil(lo * repeat - 1e-9)), int(np.floor(hi * repeat + 1e-9)) + 1)
+    if n.size < 3:
+        raise ValueError(f"repeat = {repeat} s puts fewer than three components in the band ({lo:.4g}, {hi:.4g}) Hz")
+    f = n / repeat
+    S = jonswap_spectrum(f, Hm0, Tp, gamma=gamma if spectrum == "jonswap" else 1.0)
+    a = np.sqrt(2.0 * S / repeat)
+    a *= (Hm0 / 4.0) / np.sqrt(np.sum(a**2) / 2.0)
+    phi = np.random.default_rng(int(seed)).uniform(0.0, 2.0 * np.pi, f.size)
+    return f, a, phi
+
+
+def linear_sea_elevation(t, x, f, a, phi, h, g=G):
+    """eta(x, t) = sum_n a_n cos(2 pi f_n t - k_n x + phi_n) of the components of
+    ``irregular_components`` in depth h (k_n linear); t an array, x a float [m]."""
+    t = np.asarray(t, dtype=float)
+    k = np.atleast_1d(wave_number(1.0 / np.asarray(f), h, g))
+    ph = 2.0 * np.pi * np.outer(t.ravel(), f) - k * float(x) + phi
+    return (np.cos(ph) @ a).reshape(t.shape)
+
+
+def separation_gauges(x1, wavelength):
+    """Three gauge positions for the incident/reflected separation: x1, x1 + L/10, x1 + L/4
+    (Mansard & Funke 1980: x12 = L/10, L/6 < x13 < L/3 and x13 not L/5 nor 3L/10; the pair
+    x1, x1 + L/4 alone is Goda & Suzuki's 0.05 < dx/L < 0.45 range), L the (peak) wavelength."""
+    L = float(_positive("wavelength", wavelength))
+    return (float(x1), float(x1) + 0.1 * L, float(x1) + 0.25 * L)

@@ -1,0 +1,89 @@
+"""Damping zones (``wsph.absorption``): the relaxation u <- u exp(-sigma(x) dt) after each step,
+with sigma = strength ((x - x0) / (x1 - x0))^2; no particle removed, the mass exact."""
+import math
+
+import numpy as np
+import pytest
+
+import wsph
+from wsph.absorption import DampingZone
+from wsph.simulation import Simulation
+
+
+def test_rate_ramps_smoothly_from_zero():
+    z = DampingZone(1.0, 2.0, strength=8.0)
+    x = np.array([0.5, 1.0, 1.25, 1.5, 2.0, 2.5])
+    np.testing.assert_allclose(z.rate(x), [0.0, 0.0, 0.5, 2.0, 8.0, 8.0])
+    back = DampingZone(1.0, 0.0, strength=8.0)  # grows towards -x
+    np.testing.assert_allclose(back.rate([1.5, 0.75, 0.0]), [0.0, 0.5, 8.0])
+
+
+@pytest.mark.parametrize("bad", [dict(x0=1.0, x1=1.0), dict(strength=0.0), dict(strength=float("nan")),
+                                 dict(x0="a")])
+def test_bad_zone_is_an_input_error(bad):
+    kw = dict(x0=0.0, x1=1.0, strength=5.0) | bad
+    with pytest.raises(wsph.InputError):
+        wsph.Scene(name="z", dx=0.01, t_end=1.0).damping_zone(**kw)
+
+
+def _particle_path(zone, x0, u0, t_end, n=20000):
+    """x(t_end), u(t_end) of dx/dt = u, du/dt = -sigma(x) u (classical RK4, n steps: converged)."""
+    x, u, h = np.array(x0, float), np.full(len(x0), float(u0)), t_end / n
+
+    def f(x, u):
+        return u, -zone.rate(x) * u
+
+    for _ in range(n):
+        k1 = f(x, u)
+        k2 = f(x + 0.5 * h * k1[0], u + 0.5 * h * k1[1])
+        k3 = f(x + 0.5 * h * k2[0], u + 0.5 * h * k2[1])
+        k4 = f(x + h * k3[0], u + h * k3[1])
+        x, u = x + h / 6 * (k1[0] + 2 * k2[0] + 2 * k3[0] + k4[0]), u + h / 6 * (k1[1] + 2 * k2[1] + 2 * k3[1] + k4[1])
+    return x, u
+
+
+def test_zone_relaxes_each_particle_at_its_rate():
+    """Particles without gravity moving at u0, too far apart to be neighbours (6 dx > R = 4 dx):
+    no force acts on them, so with a zone each follows dx/dt = u, du/dt = -sigma(x) u. The solver
+    (RK4 for x, then u <- u exp(-sigma dt) each step: first order in dt for the coupling, whose
+    error is ~ sigma' u0 dt t / 2 ~ 3e-5 here) matches that path within 5e-5 of u0, and the positions within 1e-5 m = dx / 1000 (each step
+    moves a particle at its velocity before that step's relaxation: ahead by ~ (u0 - u) dt ~ 5e-6 m);
+    before the zone the particles keep u0 bitwise, beyond it they relax at the full strength."""
+    dx, u0, t_end, strength = 0.01, 0.02, 0.05, 20.0
+    sc = wsph.Scene(name="stream", dx=dx, t_end=t_end, gravity=0.0, expected_speed=1.0)
+    xs = np.arange(0.005, 0.4, 6 * dx)
+    sc.add_fluid(np.c_[xs, np.full(xs.size, 0.05)], u=(u0, 0.0))
+    sc.damping_zone(0.1, 0.3, strength=strength)
+    sc.set_output(every=t_end, vtk=False, usd=False)
+    sim = Simulation(sc, device="cpu")
+    d0 = sim.fluid()
+    sim.run()
+    d = sim.fluid()
+    x_ref, u_ref = _particle_path(sc.damping_zones[0], d0["x"], u0, t_end)
+    np.testing.assert_allclose(d["u"], u_ref, rtol=0, atol=5e-5 * u0)
+    np.testing.assert_allclose(d["x"], x_ref, rtol=0, atol=1e-5)
+    assert np.all(d["u"][d0["x"] < 0.1] == np.float32(u0))
+    np.testing.assert_allclose(d["u"][d0["x"] > 0.3], u0 * math.exp(-strength * t_end), rtol=1e-5)
+    assert np.all(d["u"][(d0["x"] > 0.12) & (d0["x"] < 0.3)] < 0.999 * u0)
+
+
+def test_zone_relaxes_a_stream_and_keeps_the_mass():
+    """A block of water without gravity moving uniformly at u0 (an exact steady state of the
+    equations: rho = rho0, p = 0, no force) inside the zone's full-strength part: it stays
+    uniform and slows as u0 exp(-strength t) (float32 rounding over ~100 steps, 1e-4), the
+    kinetic energy as exp(-2 strength t); the particles and their masses are exactly those of
+    the start (no particle is removed)."""
+    dx, u0, t_end, strength = 0.01, 0.05, 0.1, 10.0
+    sc = wsph.Scene(name="block", dx=dx, t_end=t_end, gravity=0.0, expected_speed=1.0)
+    sc.fluid_block(0.3, 0.5, 0.0, 0.1, velocity=(u0, 0.0), hydrostatic=False)
+    sc.damping_zone(0.0, 0.2, strength=strength)
+    sc.set_output(every=t_end, vtk=False, usd=False)
+    sim = Simulation(sc, device="cpu")
+    d0 = sim.fluid()
+    sim.run()
+    d = sim.fluid()
+    np.testing.assert_allclose(d["u"], u0 * math.exp(-strength * t_end), rtol=1e-4)
+    np.testing.assert_allclose(d["w"], 0.0, atol=1e-6 * u0)
+    ke = lambda f: 0.5 * np.sum(f["mass"] * (f["u"].astype(float) ** 2 + f["w"].astype(float) ** 2))  # noqa: E731
+    assert ke(d) == pytest.approx(ke(d0) * math.exp(-2 * strength * t_end), rel=2e-4)
+    assert np.array_equal(d["id"], d0["id"]) and np.array_equal(d["mass"], d0["mass"])

@@ -1,0 +1,106 @@
+"""Passive absorption: the reflection coefficient of a damping zone one wavelength long at the
+far end of a piston flume (``scenes/wave_flume.py`` with ``damping_length``), for regular waves.
+
+    python -m tools.validation.absorption --device cuda [--dx 0.01] [--periods 20] [--out runs/validation/absorption.json]
+
+Per case (T, h) = (1.5 s, 0.3 m) and (1.0 s, 0.3 m), H = 0.03 m (first-order paddle: the
+separation is linear), the flume is two wavelengths of water before a zone one wavelength long
+(``wsph.scene.Scene.damping_zone``). Three gauges one wavelength from the paddle
+(``wsph.waves.separation_gauges``) record ``--periods`` whole periods once the waves the zone
+sends back have reached them; ``wsph.waves.incident_reflected`` (Mansard & Funke 1980) separates
+the first harmonic into incident and reflected waves: Kr = a_R / a_I, criterion Kr < 10 %.
+Writes a JSON: per case Kr, incident and reflected heights, the zone, particles, steps, wall time.
+Needs only warp, numpy and wsph (the GPU machine has them).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import time
+
+import numpy as np
+
+#: (T [s], h [m], H [m]) of the cases
+CASES = ((1.5, 0.3, 0.03), (1.0, 0.3, 0.03))
+KR_LIMIT = 0.10
+
+
+def group_velocity(T, h):
+    from wsph import waves
+
+    k = waves.wave_number(T, h)
+    return 0.5 * (2 * math.pi / T / k) * (1 + 2 * k * h / math.sinh(2 * k * h))
+
+
+def reflection_case(T, h, H, dx=0.01, periods=20, strength=None, zone_wavelengths=1.0, device=None):
+    """Run one flume and separate incident and reflected waves; returns the result dict."""
+    import warp as wp
+
+    import wsph
+    from tools import REPO
+    from wsph import waves
+    from wsph.simulation import Simulation
+
+    lam = waves.wavelength(T, h)
+    zone = zone_wavelengths * lam
+    L = 2.0 * lam + zone
+    gauges = waves.separation_gauges(lam, lam)
+    cg = group_velocity(T, h)
+    ramp = 2.0
+    t0 = (ramp + 1.0) * T + (2.0 * L - gauges[0]) / cg  # the zone's reflection is back at the gauges
+    t_end = t0 + periods * T
+    sc = wsph.load_scene(os.path.join(REPO, "scenes", "wave_flume.py"), h=h, T=T, H=H, L=L, dx=dx,
+                         second_order=False, ramp_periods=ramp, t_end=round(t_end, 6),
+                         gauges_in_depths=",".join(f"{x / h:.9g}" for x in gauges), probe_every=T / 40,
+                         output_every=round(t_end / 4, 6), damping_length=zone,
+                         **({} if strength is None else {"damping_strength": strength}))
+    sc.set_output(vtk=False, usd=False, figures=0)
+    sim = Simulation(sc, device=device)
+    wall = time.time()
+    sim.run()
+    wall = time.time() - wall
+    g = sim.probes()["gauges"]
+    t = g["t"]
+    sel = t >= t_end - periods * T - 1e-6 * T
+    names = [n for n in g if n != "t"]
+    xs = [sc.gauges[k].x for k in range(len(names))]
+    r = waves.incident_reflected(t[sel], [g[n][sel] for n in names], xs, h, band=(0.5 / T, 1.5 / T))
+    d = sim.fluid()
+    return {"case": "absorption", "T": T, "h": h, "H_target": H, "dx": dx, "L": L, "wavelength": lam,
+            "zone": [sc.damping_zones[0].x0, sc.damping_zones[0].x1], "strength": sc.damping_zones[0].strength,
+            "gauges": xs, "periods": periods, "window": [float(t[sel][0]), float(t[sel][-1])],
+            "Kr": r["Kr"], "H_incident": float(2 * np.max(r["incident"])), "H_reflected": float(2 * np.max(r["reflected"])),
+            "mass_change": float(d["mass"].astype(np.float64).sum() / sim.solver.n / (sim.numerics.rho0 * dx**2) - 1.0),
+            "particles": sim.solver.n, "steps": sim.solver.step_count, "wall_s": wall,
+            "device": wp.get_device(sim.device).name, "passed": bool(r["Kr"] < KR_LIMIT)}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m tools.validation.absorption", description=__doc__.split("\n\n")[0])
+    p.add_argument("--device", default=None)
+    p.add_argument("--dx", type=float, default=0.01)
+    p.add_argument("--periods", type=int, default=20)
+    p.add_argument("--strength", type=float, default=None, help="the zone's largest rate [1/s]")
+    p.add_argument("--cases", default=None, help='"T,h,H;..." (default: (1.5, 0.3, 0.03) and (1.0, 0.3, 0.03))')
+    p.add_argument("--out", default=os.path.join("runs", "validation", "absorption.json"))
+    args = p.parse_args(argv)
+    import warp as wp
+
+    wp.config.quiet = True
+    cases = CASES if not args.cases else [tuple(float(v) for v in c.split(",")) for c in args.cases.split(";")]
+    res = []
+    for T, h, H in cases:
+        r = reflection_case(T, h, H, dx=args.dx, periods=args.periods, strength=args.strength, device=args.device)
+        res.append(r)
+        print(f"absorption T = {T} s, h = {h} m: Kr = {r['Kr'] * 100:.2f} % (incident H {r['H_incident']:.4f} m), "
+              f"{r['particles']} particles, {r['steps']} steps, {r['wall_s']:.1f} s", flush=True)
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, "w") as f:
+        json.dump({"results": res}, f, indent=1)
+    print("wrote", args.out)
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,103 @@
+"""An irregular sea in a piston flume with a damping zone (``scenes/irregular_flume.py``): Hm0 and
+Tp measured near the paddle over at least 200 waves against the target.
+
+    python -m tools.validation.irregular_sea --device cuda [--dx 0.01] [--waves 200] [--out runs/validation/irregular_sea.json]
+
+The sea is JONSWAP (gamma 3.3), Hm0 = 0.04 m, Tp = 1.0 s in h = 0.3 m over the band 0.5-2.5 fp,
+seed 0; its components repeat after ``--waves`` Tp, and the gauges record exactly one repeat
+period once the slowest component has reached them. Over a whole repeat period the record of the
+target sea carries its m0 exactly (deterministic amplitudes, random phases), so the periodogram of
+the record (its bins are the components') is compared without statistical scatter: Hm0 = 4
+sqrt(m0) and Tp (the largest bin) within 5 % of the target at the gauge 2 h from the paddle, and
+the incident Hm0 of the three gauges' separation (Mansard & Funke 1980) as well. Zero-crossing
+H1/3 and Hmax, Welch's estimate and the mean periods are written too.
+
+Size: the flume is three peak wavelengths plus a damping zone of one (5.7 m); at dx = 0.01 m,
+17 k particles and, at dt ~ 0.39 ms, ~530 k steps for 200 waves: ~160 s on an H100 at ~0.3 ms
+per step. ``--dx 0.03 --waves 20`` is a CPU-size check (~1.9 k particles).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+
+HM0, TP, H, GAMMA, BAND = 0.04, 1.0, 0.3, 3.3, (0.5, 2.5)
+TOLERANCE = 0.05
+
+
+def irregular_case(dx=0.01, n_waves=200, Hm0=HM0, Tp=TP, h=H, gamma=GAMMA, seed=0, device=None):
+    import warp as wp
+
+    import wsph
+    from tools import REPO
+    from tools.validation.absorption import group_velocity
+    from wsph import waves
+    from wsph.simulation import Simulation
+
+    band = (BAND[0] / Tp, BAND[1] / Tp)
+    repeat = n_waves * Tp
+    lam = waves.wavelength(Tp, h)
+    gauges = waves.separation_gauges(2 * h, lam)
+    ramp = 2.0 * Tp
+    t0 = ramp + gauges[-1] / group_velocity(1.0 / band[1], h) + Tp  # every component has arrived
+    t_end = t0 + repeat
+    sc = wsph.load_scene(os.path.join(REPO, "scenes", "irregular_flume.py"), h=h, Hm0=Hm0, Tp=Tp, gamma=gamma,
+                         f_lo=band[0], f_hi=band[1], seed=seed, repeat=repeat, dx=dx, ramp=ramp,
+                         gauges_in_depths=",".join(f"{x / h:.9g}" for x in gauges), t_end=round(t_end, 6),
+                         output_every=round(t_end / 4, 6), probe_every=Tp / 40)
+    sc.set_output(vtk=False, usd=False, figures=0)
+    sim = Simulation(sc, device=device)
+    wall = time.time()
+    sim.run()
+    wall = time.time() - wall
+    g = sim.probes()["gauges"]
+    t = g["t"]
+    sel = (t >= t_end - repeat - 1e-9) & (t < t_end - 1e-9)  # one repeat period: whole periods of every component
+    names = [n for n in g if n != "t"]
+    near = g[names[0]][sel]
+    f, S = waves.variance_spectrum(t[sel], near)  # the whole repeat period: its bins are the components
+    whole = waves.spectral_parameters(f, S, band=(0.5 * band[0], 1.2 * band[1]))
+    fw, Sw = waves.variance_spectrum(t[sel], near, segment=min(repeat, 32 * Tp))
+    welch = waves.spectral_parameters(fw, Sw, band=(0.5 * band[0], 1.2 * band[1]))
+    zc = waves.wave_height_statistics(t[sel], near)
+    sep = waves.incident_reflected(t[sel], [g[n][sel] for n in names], [gg.x for gg in sc.gauges], h,
+                                   band=(0.5 * band[0], 1.2 * band[1]))
+    err = {"Hm0": whole["Hm0"] / Hm0 - 1, "Tp": whole["Tp"] / Tp - 1, "Hm0_incident": sep["Hm0_incident"] / Hm0 - 1}
+    return {"case": "irregular_sea", "Hm0_target": Hm0, "Tp_target": Tp, "h": h, "gamma": gamma, "band": list(band),
+            "seed": seed, "dx": dx, "waves": n_waves, "zero_crossing_waves": zc["waves"], "gauge_x": gauges[0],
+            "Hm0": whole["Hm0"], "Tp": whole["Tp"], "Tm10": whole["Tm10"], "Tm01": whole["Tm01"], "Tm02": whole["Tm02"],
+            "welch": {k: float(v) for k, v in welch.items()}, "H13": zc["H13"], "Hmax": zc["Hmax"],
+            "Hm0_incident": sep["Hm0_incident"], "Kr": sep["Kr"], "errors": err,
+            "passed": bool(abs(err["Hm0"]) <= TOLERANCE and abs(err["Tp"]) <= TOLERANCE),
+            "particles": sim.solver.n, "steps": sim.solver.step_count, "wall_s": wall,
+            "device": wp.get_device(sim.device).name}
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(prog="python -m tools.validation.irregular_sea", description=__doc__.split("\n\n")[0])
+    p.add_argument("--device", default=None)
+    p.add_argument("--dx", type=float, default=0.01)
+    p.add_argument("--waves", type=int, default=200, help="the record's length in peak periods")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", default=os.path.join("runs", "validation", "irregular_sea.json"))
+    args = p.parse_args(argv)
+    import warp as wp
+
+    wp.config.quiet = True
+    r = irregular_case(dx=args.dx, n_waves=args.waves, seed=args.seed, device=args.device)
+    print(f"irregular sea: Hm0 {r['Hm0']:.4f} m ({r['errors']['Hm0'] * 100:+.2f} %), Tp {r['Tp']:.3f} s "
+          f"({r['errors']['Tp'] * 100:+.2f} %), incident Hm0 {r['errors']['Hm0_incident'] * 100:+.2f} %, Kr {r['Kr']:.3f}, "
+          f"{r['zero_crossing_waves']} waves, {r['particles']} particles, {r['steps']} steps, {r['wall_s']:.1f} s",
+          flush=True)
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, "w") as f:
+        json.dump({"results": [r]}, f, indent=1)
+    print("wrote", args.out)
+
+
+if __name__ == "__main__":
+    main()
