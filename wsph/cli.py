@@ -462,15 +462,18 @@ def _summary(sim, record):
 @contextlib.contextmanager
 def _notes():
     """A ``RunFolderWarning`` (what a resume did on its own: a damaged checkpoint skipped, a stale
-    lock taken over, a scene without its copy) is one ``wsph: warning:`` line on stderr."""
+    lock taken over, a scene without its copy) or a ``SceneWarning`` (a doubtful wave or sound
+    speed, ``wsph.scene.Scene.wave_warnings``) is one ``wsph: warning:`` line on stderr."""
+    from .errors import SceneWarning
     from .run_folder import RunFolderWarning
 
     with warnings.catch_warnings():
         warnings.simplefilter("always", RunFolderWarning)
+        warnings.simplefilter("always", SceneWarning)
         shown = warnings.showwarning
 
         def show(message, category, filename, lineno, file=None, line=None):
-            if issubclass(category, RunFolderWarning):
+            if issubclass(category, (RunFolderWarning, SceneWarning)):
                 print(f"wsph: warning: {message}", file=sys.stderr, flush=True)
             else:
                 shown(message, category, filename, lineno, file, line)

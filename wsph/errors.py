@@ -60,3 +60,11 @@ class OutputError(RuntimeError):
         self.errno = errno
         self.t = t
         self.checkpoint = checkpoint
+
+
+class SceneWarning(UserWarning):
+    """A scene that runs but may not be what was meant (a wave beyond its breaking limit or its
+    paddle theory's validity, too few particles per wave height, a sound speed too low for the
+    flow): one line naming the parameter to change (``wsph.scene.Scene.validate``; the ``wsph``
+    command prints it as one ``wsph: warning:`` line). Not an error: breaking waves are legitimate
+    cases."""

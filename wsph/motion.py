@@ -79,6 +79,12 @@ class PistonSine:
         e2 = madsen_second_order_amplitude(H, T, h, g) if second_order else 0.0
         return cls(stroke=stroke, period=T, ramp=ramp, e2=e2, start=start)
 
+    def design_wave(self, h, g=9.81) -> dict:
+        """The wave this paddle makes in depth h: {"H": stroke x Biesel's H/S, "T", "second_order": e2 != 0}
+        (for the scene's checks, ``wsph.scene.Scene.wave_warnings``)."""
+        H = self.stroke * biesel_height_to_stroke(wave_number(self.period, h, g), h)
+        return {"H": float(H), "T": self.period, "second_order": self.e2 != 0.0, "what": "H"}
+
     @property
     def phase_time(self) -> float:
         """t0 [s]: 0 for "sine"; for "rest" the time in (-T/2, 0] of X's minimum, where X' = a1 w
@@ -137,6 +143,8 @@ class TimeSeries:
     t: np.ndarray
     x: np.ndarray
     ramp: float = 0.0
+    #: the sea it makes, if known (``irregular_piston``): (Hm0 [m], Tp [s]) for the scene's checks
+    sea: tuple | None = None
 
     def __post_init__(self):
         self.t = np.asarray(self.t, dtype=np.float64)
@@ -147,6 +155,12 @@ class TimeSeries:
             raise InputError("time series: t must increase strictly")
         if not (math.isfinite(self.ramp) and self.ramp >= 0):
             raise InputError(f"time series: ramp must be >= 0 s, got {self.ramp}")
+
+    def design_wave(self, h, g=9.81) -> dict | None:
+        """{"H": Hm0, "T": Tp, "second_order": False} of the sea it was made for, or None."""
+        if self.sea is None:
+            return None
+        return {"H": float(self.sea[0]), "T": float(self.sea[1]), "second_order": False, "what": "Hm0"}
 
     def table(self):
         """Sampled at a quarter of the finest spacing over the series; held after its end."""
@@ -198,7 +212,7 @@ def irregular_piston(Hm0, Tp, h, duration, band=None, gamma=3.3, seed=0, spectru
     t = np.arange(0.0, float(duration) + 0.5 * step, step)
     x = np.concatenate([np.sin(2.0 * np.pi * np.outer(tb, f) + phi) @ (a / m1)  # in blocks: an hour of
                         for tb in np.array_split(t, max(1, t.size // 4096))])  # waves has ~1e4 components
-    return TimeSeries(t, x, ramp=2.0 * float(Tp) if ramp is None else float(ramp))
+    return TimeSeries(t, x, ramp=2.0 * float(Tp) if ramp is None else float(ramp), sea=(float(Hm0), float(Tp)))
 
 
 def motion_table(motion):

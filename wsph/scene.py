@@ -17,6 +17,7 @@ import inspect
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -24,7 +25,7 @@ import numpy as np
 from .absorption import DEFAULT_DAMPING_STRENGTH, DampingZone
 from .bodies import SLIP, BodySpec, ContainerSpec, Layout, check_solids, holds_site
 from .catalogue import find_scene
-from .errors import InputError
+from .errors import InputError, SceneWarning
 from .geometry import Polygon, lattice_in_box
 from .limits import time_count
 from .run_folder import PROBE_MOMENT_UNIT, PROBE_UNITS
@@ -166,6 +167,7 @@ class Scene:
     fluids: list = field(default_factory=list)
     params: dict = field(default_factory=dict)
     source: str | None = None
+    _warned: set = field(default_factory=set, repr=False, compare=False)
 
     def __post_init__(self):
         self.dx = _finite("dx", self.dx, positive=True)
@@ -496,6 +498,85 @@ class Scene:
             raise InputError(f"density_band must be in (0, 1), got {self.density_band}")
         if self.output.field not in ("p", "rho", "u", "w", "speed"):
             raise InputError(f"output field must be p, rho, u, w or speed, got {self.output.field!r}")
+        for message in self.wave_warnings():
+            if message not in self._warned:  # once per scene (load_scene and Simulation both validate)
+                self._warned.add(message)
+                warnings.warn(message, SceneWarning, stacklevel=3)
+
+    #: particles per wave height below which a scene is warned (``wave_warnings``)
+    MIN_PARTICLES_PER_HEIGHT = 10
+
+    def wave_warnings(self) -> list:
+        """One line per doubtful choice for the waves of each paddle (a moving body whose motion
+        knows its design wave: ``PistonSine``, ``irregular_piston``), in the still-water depth h:
+        H above Miche's or McCowan's breaking limit (``wsph.waves.miche_limit``, ``mccowan_limit``),
+        outside the range of the paddle's theory (linear, or second order with Madsen's term:
+        ``wsph.waves.wave_theory_range``), fewer than MIN_PARTICLES_PER_HEIGHT particles per H,
+        or c0 below 10 x the largest speed expected (the crest's orbital speed (H/2) w / tanh kh,
+        the paddle's largest speed, the scene's expected_speed and, for a breaking wave, its
+        celerity w/k). Each names the parameter to change. An irregular sea is judged by Hm0, Tp."""
+        from . import waves
+
+        out = []
+        x, _, _ = self.fluid_arrays()
+        h = self.water_level() - (x[:, 1].min() - 0.5 * self.dx)
+        if h <= 0 or not self.gravity:
+            return out
+        num = None
+        for b in self.bodies:
+            wave = b.motion.design_wave(h, abs(self.gravity)) if hasattr(b.motion, "design_wave") else None
+            if not wave:
+                continue
+            H, T, name = wave["H"], wave["T"], wave["what"]
+            g = abs(self.gravity)
+            change = self._setting_hint((name, "H", "Hm0", "T", "Tp"))
+            rng = waves.wave_theory_range(H, T, h, g)
+            Lw = waves.wavelength(T, h, g)
+            k = 2 * math.pi / Lw
+            miche, mccowan = waves.miche_limit(T, h, g), waves.mccowan_limit(h)
+            where = f"paddle '{b.name}'"
+            if H >= miche:
+                out.append(f"{where}: {name} = {H:.4g} m is above Miche's breaking limit 0.142 L tanh(kh) = "
+                           f"{miche:.4g} m (T = {T:g} s, h = {h:.4g} m): the waves break; lower {name} or lengthen T{change}")
+            if H >= mccowan:
+                out.append(f"{where}: {name} = {H:.4g} m is above McCowan's breaking limit 0.78 h = {mccowan:.4g} m: "
+                           f"the waves break; lower {name} or deepen h{change}")
+            if H < min(miche, mccowan):
+                if wave["second_order"] and not rng["second_order"]:
+                    out.append(f"{where}: Ursell number H L^2/h^3 = {rng['ursell']:.3g} >= {waves.URSELL_LIMIT:.3g}: "
+                               f"beyond Madsen's second-order paddle theory (Le Mehaute: cnoidal waves); lower {name} "
+                               f"or T{change}")
+                elif not wave["second_order"] and not rng["linear"]:
+                    also = (", or use the second-order paddle (PistonSine.for_wave(second_order=True))"
+                            if wave["what"] == "H" else "")
+                    out.append(f"{where}: the bound second harmonic is {rng['harmonic_ratio'] * 100:.0f} % of the first "
+                               f"(Ursell number {rng['ursell']:.3g}): outside linear paddle theory (Le Mehaute); lower "
+                               f"{name}{also}{change}")
+            if H / self.dx < self.MIN_PARTICLES_PER_HEIGHT:
+                out.append(f"{where}: {name} / dx = {H / self.dx:.3g}: fewer than {self.MIN_PARTICLES_PER_HEIGHT} particles "
+                           f"per wave height; lower dx to {H / self.MIN_PARTICLES_PER_HEIGHT:.3g} m or below"
+                           f"{self._setting_hint('dx')}")
+            w = 2 * math.pi / T
+            table = b.motion.sample(np.linspace(0.0, min(self.t_end, 50 * T), 4001))[1]
+            speeds = [0.5 * H * w / math.tanh(k * h), float(np.max(np.abs(table[:, 0]))), self.expected_speed]
+            if H >= min(miche, mccowan):
+                speeds.append(w / k)
+            u_max = max(speeds)
+            num = num or self.numerics()
+            if num.c0 < 10 * u_max:
+                out.append(f"{where}: c0 = {num.c0:.3g} m/s is below 10 x the largest speed expected, {u_max:.3g} m/s "
+                           f"(the waves' crests, the paddle, expected_speed): raise c0 to {10 * u_max:.3g} m/s "
+                           f"(scene.set_numerics(c0=...) or Scene(expected_speed=...)){self._setting_hint('c0')}")
+        return out
+
+    def _setting_hint(self, quantity) -> str:
+        """'; to change X: --set NAME=VALUE (now ...)' for a derived quantity (``remedy``) or, for a
+        tuple of names, the first that is a parameter of the scene; '' when none is."""
+        if isinstance(quantity, tuple):
+            names = [n for n in quantity if n in self.params]
+            return f" (--set {names[0]}=VALUE, now {self.params[names[0]]!r})" if names else ""
+        how = remedy(quantity, self.params) if self.params else ""
+        return f"; {how}" if how else ""
 
 
     def check_time_counts(self, t_end):

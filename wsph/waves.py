@@ -485,3 +485,38 @@ def separation_gauges(x1, wavelength):
     x1, x1 + L/4 alone is Goda & Suzuki's 0.05 < dx/L < 0.45 range), L the (peak) wavelength."""
     L = float(_positive("wavelength", wavelength))
     return (float(x1), float(x1) + 0.1 * L, float(x1) + 0.25 * L)
+
+
+# -- limits of a design wave ---------------------------------------------------------------------
+MICHE_COEFFICIENT = 0.142  # Miche (1944): H_b / L = 0.142 tanh(kh)
+MCCOWAN_RATIO = 0.78  # McCowan (1894): H_b / h = 0.78 (solitary wave)
+LINEAR_HARMONIC_LIMIT = 0.1  # linear theory: the bound second harmonic below this share of the first
+
+
+def miche_limit(T, h, g=G):
+    """Miche's (1944) breaking height H_b = 0.142 L tanh(kh) [m] (steepness limit; deep water H/L = 0.142)."""
+    k = np.asarray(wave_number(T, h, g))
+    return _out(MICHE_COEFFICIENT * 2.0 * np.pi / k * np.tanh(k * np.asarray(h, dtype=float)))
+
+
+def mccowan_limit(h):
+    """McCowan's (1894) breaking height H_b = 0.78 h [m] (shallow-water depth limit)."""
+    return _out(MCCOWAN_RATIO * _positive("h", h))
+
+
+def wave_theory_range(H, T, h, g=G) -> dict:
+    """Where a wave (H, T, h) stands against the ranges of validity of the paddle theories, after
+    Le Mehaute's (1976) chart of H/gT^2 against h/gT^2: linear (Airy) theory holds while the
+    bound second harmonic of Stokes' second order is small, a2 / (H/2) < 0.1 (in shallow water
+    that is U < 3 U / 32 pi^2 < 0.1, U < 10.5; in deep water kH/4 < 0.1, H/L < 0.064: the chart's
+    linear region, read loosely), second
+    order (Stokes; Madsen's paddle correction) while the Ursell number U = H L^2 / h^3 < 8 pi^2/3
+    (``madsen_validity``) and the wave is below breaking (``miche_limit``, ``mccowan_limit``).
+    Returns {"ursell", "harmonic_ratio", "linear", "second_order", "breaking_height"}.
+    """
+    U, second = madsen_validity(H, T, h, g)
+    ratio = float(stokes2_second_harmonic_amplitude(H, T, h, g) / (0.5 * float(H)))
+    hb = min(float(miche_limit(T, h, g)), float(mccowan_limit(h)))
+    below = float(H) < hb
+    return {"ursell": float(U), "harmonic_ratio": ratio, "linear": bool(ratio < LINEAR_HARMONIC_LIMIT and below),
+            "second_order": bool(second and below), "breaking_height": hb}
