@@ -168,3 +168,59 @@ def probe_schedule(
     if k < n and times[k] < stop:
         stop = times[k]
     step_stop[0] = stop
+
+
+@wp.kernel
+def remember_positions(x: wp.array(dtype=wp.vec2), ids: wp.array(dtype=wp.int32), last: wp.array(dtype=wp.vec2)):
+    """last[id] = x: each particle's position by id (the state arrays are re-sorted every step)."""
+    i = wp.tid()
+    last[ids[i]] = x[i]
+
+
+@wp.kernel
+def line_crossings(
+    x: wp.array(dtype=wp.vec2),
+    ids: wp.array(dtype=wp.int32),
+    rho: wp.array(dtype=float),
+    mass: wp.array(dtype=float),
+    lines: wp.array(dtype=wp.vec2),
+    due: wp.array(dtype=wp.int32),
+    last: wp.array(dtype=wp.vec2),
+    crossed: wp.array(dtype=wp.float64),
+):
+    """Overtopping volume per metre: for each line (x_c, z_crest), a particle whose straight path
+    from its last position p to its position now q crosses x = x_c at a height
+    z* = p_z + (x_c - p_x) (q_z - p_z) / (q_x - p_x) >= z_crest adds its volume m / rho, with the
+    sign of the crossing (+ towards +x), to crossed[line] (float64: an hour of small crossings
+    adds up exactly enough); then last[id] = q. Between two calls a particle that crosses and
+    comes back counts 0 (the net volume is what crossed). Only when due[0] != 0 (a probe time);
+    ``crossing_totals`` then writes the totals into the ring's row."""
+    if due[0] == 0:
+        return
+    i = wp.tid()
+    j = ids[i]
+    p = last[j]
+    q = x[i]
+    for k in range(lines.shape[0]):
+        xc = lines[k][0]
+        before = p[0] < xc
+        after = q[0] < xc
+        if before != after:
+            z = p[1] + (xc - p[0]) * (q[1] - p[1]) / (q[0] - p[0])
+            if z >= lines[k][1]:
+                v = wp.float64(mass[i] / rho[i])
+                if before:
+                    wp.atomic_add(crossed, k, v)
+                else:
+                    wp.atomic_add(crossed, k, -v)
+    last[j] = q
+
+
+@wp.kernel
+def crossing_totals(crossed: wp.array(dtype=wp.float64), due: wp.array(dtype=wp.int32), row: wp.array(dtype=wp.int32),
+                    out: wp.array(dtype=wp.float64)):
+    """out[row[0] * n + k] = crossed[k] (the overtopping totals into the ring's row) when due[0] != 0."""
+    if due[0] == 0:
+        return
+    k = wp.tid()
+    out[row[0] * crossed.shape[0] + k] = crossed[k]

@@ -8,13 +8,15 @@
   sum W V_j crosses 1/2 on a vertical line, minus z_SWL.
 * loads: force per face -(sum p ds) n from MLS points every dx along each wetted
   face (sector-aware), summed per body, and the moment about the body's centroid.
+* overtopping: the volume per metre that has crossed a vertical line above a crest since t = 0,
+  from each particle's path between two probe times.
 
 Sampling inside the step (docs/design.md, "Outputs off the critical path"): ``Measurements.attach``
 puts the probe schedule and the sampling kernels into every step of the solver; at a probe time
 they write one row of a ``SampleRing`` on the device (the kernels' raw outputs: p at the points,
-the patch sums, the gauges' Shepard sums), and ``Measurements.take`` brings the rows not yet
-taken to the host in one copy per ring. ``Measurements.groups`` turns raw rows into the groups'
-columns (what ``sample`` returns for one row), on the output writer's thread.
+the patch sums, the gauges' Shepard sums, the overtopping totals), and ``Measurements.take``
+brings the rows not yet taken to the host in one copy per ring. ``Measurements.groups`` turns raw
+rows into the groups' columns (what ``sample`` returns for one row), on the output writer's thread.
 """
 from __future__ import annotations
 
@@ -68,6 +70,7 @@ class SampleRing:
         self.gauge = wp.zeros(c * len(m.gauge_z) * len(m.gauge_names), dtype=float, device=dev)
         self.patch_sum = wp.zeros(c * len(m.patch_names), dtype=float, device=dev)
         self.patch_count = wp.zeros(c * len(m.patch_names), dtype=wp.int32, device=dev)
+        self.overtopping = wp.zeros(c * len(m.overtopping_names), dtype=wp.float64, device=dev)
         self.due = wp.array(np.array([due], dtype=np.int32), dtype=wp.int32, device=dev)
         self.row = wp.zeros(1, dtype=wp.int32, device=dev)
         self.total = wp.zeros(1, dtype=wp.int64, device=dev)
@@ -136,8 +139,27 @@ class Measurements:
                               dtype=wp.vec4, device=dev)
         self.gauge_names = [g.name for g in scene.gauges]
         self._make_gauges()
+        self.overtopping_names = [o.name for o in scene.overtopping_lines]
+        self.lines = wp.array(np.array([(o.x, o.z_crest) for o in scene.overtopping_lines], dtype=np.float32)
+                              .reshape(-1, 2), dtype=wp.vec2, device=dev)
+        self.crossed = wp.zeros(len(self.overtopping_names), dtype=wp.float64, device=dev)  # totals since t = 0
+        self.last_x = wp.zeros(solver.n if self.overtopping_names else 0, dtype=wp.vec2, device=dev)
+        self.restart_overtopping(None)
         self._direct = SampleRing(self, 1, due=1)  # sample(): the same kernels, one row, always due
         self.ring = None  # attach(): the ring the steps fill
+
+    def restart_overtopping(self, history=None):
+        """Count crossings from the particles' present positions on, the totals starting from the
+        last row of ``history`` ({"t": ..., name: ...}, a resume's overtopping.csv) or 0. A resume
+        from a checkpoint between two probe times misses the crossings between the last probe
+        time and it (the positions at the last probe time are not in the checkpoint)."""
+        if not self.overtopping_names:
+            return
+        s = self.solver.state
+        wp.launch(km.remember_positions, dim=self.solver.n, device=self.device, inputs=[s.x, s.ids],
+                  outputs=[self.last_x])
+        last = [float(history[n][-1]) if history and len(history.get(n, ())) else 0.0 for n in self.overtopping_names]
+        self.crossed.assign(np.array(last, dtype=np.float64))
 
     @staticmethod
     def _face_of(x, z, bodies, dx):
@@ -185,6 +207,11 @@ class Measurements:
                       inputs=[sol.cells.cells, s.x, s.rho, s.mass, self.gauge_points, solids.solids, sol.prm,
                               ring.due, ring.row],
                       outputs=[ring.gauge])
+        if self.overtopping_names:
+            wp.launch(km.line_crossings, dim=sol.n, device=self.device,
+                      inputs=[s.x, s.ids, s.rho, s.mass, self.lines, ring.due], outputs=[self.last_x, self.crossed])
+            wp.launch(km.crossing_totals, dim=len(self.overtopping_names), device=self.device,
+                      inputs=[self.crossed, ring.due, ring.row], outputs=[ring.overtopping])
 
     def _raw_rows(self, ring: SampleRing, start: int, count: int) -> dict:
         """Rows start .. start + count (< capacity, no wrap) of ``ring`` on the host."""
@@ -194,11 +221,12 @@ class Measurements:
                 "p": _host_rows(ring.p, self.n_points, start, count),
                 "gauge": _host_rows(ring.gauge, ng, start, count),
                 "patch_sum": _host_rows(ring.patch_sum, npatch, start, count),
-                "patch_count": _host_rows(ring.patch_count, npatch, start, count)}
+                "patch_count": _host_rows(ring.patch_count, npatch, start, count),
+                "overtopping": _host_rows(ring.overtopping, len(self.overtopping_names), start, count)}
 
     def sample(self) -> dict:
-        """{group: {column: value}} for pressure, dynamic_pressure, patch, gauges, loads, now
-        (the kernels the steps run at probe times, on a one-row ring; synchronises)."""
+        """{group: {column: value}} for pressure, dynamic_pressure, patch, gauges, loads, overtopping,
+        now (the kernels the steps run at probe times, on a one-row ring; synchronises)."""
         self.solver.refresh_neighbours()
         d = self._direct
         d.patch_sum.zero_()
@@ -233,6 +261,8 @@ class Measurements:
             out["gauges"] = (list(self.gauge_names),
                              np.array([[self._surface(ssum[r, k]) - z_swl for k in range(len(self.gauge_names))]
                                        for r in range(m)], np.float64).reshape(m, -1))
+        if self.overtopping_names:
+            out["overtopping"] = (list(self.overtopping_names), raw["overtopping"].astype(np.float64).reshape(m, -1))
         return out
 
     def load_columns(self) -> list:
@@ -335,7 +365,8 @@ class Measurements:
 class ProbeRecorder:
     """Time series of every measurement group, in memory and as ``probes/<group>.csv``.
 
-    Groups: pressure, dynamic_pressure (Pa), patch (Pa), gauges (m), loads (N/m, N m/m).
+    Groups: pressure, dynamic_pressure (Pa), patch (Pa), gauges (m), loads (N/m, N m/m),
+    overtopping (m^3/m).
     """
 
     def __init__(self, folder=None):

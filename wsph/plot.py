@@ -37,7 +37,8 @@ __all__ = ["plot_run", "plot_sweep", "Plots", "GROUP_LABELS", "LOAD_LABELS", "am
 #: probe group -> y-axis label with its unit (``wsph.run_folder.PROBE_UNITS``)
 GROUP_LABELS = {g: f"{name} [{PROBE_UNITS[g]}]" for g, name in (
     ("pressure", "pressure p"), ("dynamic_pressure", "dynamic pressure p - rho0 g (z_SWL - z)"),
-    ("patch", "patch mean pressure"), ("gauges", "surface elevation eta"), ("loads", "load"))}
+    ("patch", "patch mean pressure"), ("gauges", "surface elevation eta"), ("loads", "load"),
+    ("overtopping", "overtopping volume"))}
 #: loads.csv column suffix -> its own axes' label (force per metre of width, moment per metre)
 LOAD_LABELS = {"Fx": f"horizontal force Fx [{PROBE_UNITS['loads']}]", "Fz": f"vertical force Fz [{PROBE_UNITS['loads']}]",
                "My": f"moment My [{PROBE_MOMENT_UNIT}]"}

@@ -39,10 +39,11 @@ SUBFOLDERS = ("vtk", "figures", "probes", "checkpoints")
 FORMAT = "wsph run folder 1"  # config.json's "format": what --overwrite and resume look for
 SCENE_COPY = "scene.py"
 LOCK = ".lock"
-PROBE_GROUPS = ("pressure", "dynamic_pressure", "patch", "gauges", "loads")  # probes/<group>.csv
+PROBE_GROUPS = ("pressure", "dynamic_pressure", "patch", "gauges", "loads", "overtopping")  # probes/<group>.csv
 #: the unit of each group's columns (loads: forces per metre; their moments' columns, BODY.My, in
-#: PROBE_MOMENT_UNIT)
-PROBE_UNITS = {"pressure": "Pa", "dynamic_pressure": "Pa", "patch": "Pa", "gauges": "m", "loads": "N/m"}
+#: PROBE_MOMENT_UNIT; overtopping: the volume per metre that has crossed a line since t = 0)
+PROBE_UNITS = {"pressure": "Pa", "dynamic_pressure": "Pa", "patch": "Pa", "gauges": "m", "loads": "N/m",
+               "overtopping": "m^3/m"}
 PROBE_MOMENT_UNIT = "N m/m"
 FIGURE_FIELDS = ("p", "rho", "u", "w", "speed")  # wsph.output.figures.FIELD_LABELS
 
@@ -936,4 +937,6 @@ def _expected_probe_groups(scene) -> list:
         groups.append("patch")
     if scene.gauges:
         groups.append("gauges")
+    if scene.overtopping_lines:
+        groups.append("overtopping")
     return groups

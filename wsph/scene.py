@@ -90,6 +90,15 @@ class GaugeSpec:
 
 
 @dataclass
+class OvertoppingSpec:
+    """The volume per metre of water crossing the vertical line x [m] above z_crest [m] (positive towards +x)."""
+
+    name: str
+    x: float
+    z_crest: float
+
+
+@dataclass
 class LoadSpec:
     """Force and moment on the body named ``body``."""
 
@@ -160,6 +169,7 @@ class Scene:
     patches: list = field(default_factory=list)
     gauges: list = field(default_factory=list)
     loads: list = field(default_factory=list)
+    overtopping_lines: list = field(default_factory=list)
     damping_zones: list = field(default_factory=list)
     probe_every: float | None = None
     figure_bounds: tuple | None = None  # (xmin, xmax, zmin, zmax) of the PNG figures; None: all fluid
@@ -294,7 +304,8 @@ class Scene:
     # -- measurements ----------------------------------------------------------------
     def _new_name(self, name):
         name = str(name)
-        taken = {p.name for p in self.probes} | {p.name for p in self.patches} | {g.name for g in self.gauges}
+        taken = ({p.name for p in self.probes} | {p.name for p in self.patches} | {g.name for g in self.gauges}
+                 | {o.name for o in self.overtopping_lines})
         if not name or name in taken or any(c in name for c in ',\n"') or name == "t":
             raise InputError(f"measurement name {name!r} is empty, taken or has a comma/quote")
         return name
@@ -339,6 +350,16 @@ class Scene:
     def gauge(self, name, x) -> "Scene":
         """A wave gauge: free-surface elevation above z_SWL at x [m]."""
         self.gauges.append(GaugeSpec(self._new_name(name), _finite("gauge x", x)))
+        return self
+
+    def overtopping(self, name, x, z_crest) -> "Scene":
+        """Overtopping: the volume per metre [m^3/m] of water that has crossed the vertical line
+        x [m] above z_crest [m] (a structure's crest) since t = 0, positive towards +x, recorded
+        at the probe times as probes/overtopping.csv (column ``name``); the log's last probes
+        record holds the total. Each particle is counted, with its volume m/rho, when its path
+        between two probe times crosses the line above z_crest (docs/design.md, "Wave flume")."""
+        self.overtopping_lines.append(OvertoppingSpec(self._new_name(name), _finite("overtopping x", x),
+                                                      _finite("overtopping z_crest", z_crest)))
         return self
 
     def load(self, body) -> "Scene":
@@ -461,6 +482,7 @@ class Scene:
             "probes": [{"name": p.name, "x": p.x, "z": p.z, "estimate": p.estimate} for p in self.probes],
             "patches": [{"name": p.name, "box": list(p.box)} for p in self.patches],
             "gauges": [{"name": g.name, "x": g.x} for g in self.gauges],
+            "overtopping": [{"name": o.name, "x": o.x, "z_crest": o.z_crest} for o in self.overtopping_lines],
             "loads": [ld.body for ld in self.loads],
         }
 
@@ -582,7 +604,7 @@ class Scene:
     def check_time_counts(self, t_end):
         """Refuse a span whose output or probe times would be more than ``wsph.limits.MAX_TIMES``."""
         time_count(t_end, self.output.every, "output")
-        if self.probes or self.patches or self.gauges or self.loads:
+        if self.probes or self.patches or self.gauges or self.loads or self.overtopping_lines:
             time_count(t_end, self.probe_every or self.output.every, "probe")
 
     def _validate_measurements(self):
@@ -600,6 +622,10 @@ class Scene:
         for g in self.gauges:
             if not (xmin <= g.x <= xmax):
                 raise InputError(f"gauge '{g.name}' at x = {g.x} is outside the domain {self.domain}")
+        for o in self.overtopping_lines:
+            if not (xmin < o.x < xmax and zmin <= o.z_crest < zmax):
+                raise InputError(f"overtopping line '{o.name}' at x = {o.x}, z_crest = {o.z_crest} is outside the "
+                                 f"domain {self.domain}")
         for pa in self.patches:
             if not (pa.box[0] < pa.box[1] and pa.box[2] < pa.box[3]):
                 raise InputError(f"patch '{pa.name}': need x0 < x1 and z0 < z1, got {pa.box}")

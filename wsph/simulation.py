@@ -190,7 +190,7 @@ class Simulation:
         self.t_end = scene.t_end
         from .measure import Measurements, ProbeRecorder
 
-        has_probes = scene.probes or scene.patches or scene.gauges or scene.loads
+        has_probes = scene.probes or scene.patches or scene.gauges or scene.loads or scene.overtopping_lines
         self.measure = Measurements(scene, self.numerics, self.solver) if has_probes else None
         self.recorder = ProbeRecorder()  # written on the output writer's thread during run()
         #: probe rows that wait on the device before they are copied to the host in one block
@@ -305,6 +305,8 @@ class Simulation:
                 sim.recorder.reopen(point.t)
                 sim._probe_t_last = max((h["t"][-1] for h in sim.recorder.history.values() if h["t"]), default=None)
                 sim._probe_latest = sim.recorder.latest()
+                if sim.measure is not None:
+                    sim.measure.restart_overtopping(sim.recorder.history.get("overtopping"))
         except BaseException:
             folder.unlock()
             raise
@@ -495,7 +497,7 @@ class Simulation:
 
     def probes(self) -> dict:
         """Measurement time series: {group: {"t": array, name: array}} (pressure, dynamic_pressure,
-        patch, gauges, loads)."""
+        patch, gauges, loads, overtopping)."""
         if self._writer is not None:
             self._drain()
         return self.recorder.arrays()

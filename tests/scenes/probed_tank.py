@@ -1,5 +1,5 @@
 """Test scene: a small tank of still water with a submerged block, carrying every probe group
-(pressure probes, a patch, wave gauges, the load on the block) at a coarse spacing ``dx`` [m]:
+(pressure probes, a patch, wave gauges, the load on the block, an overtopping line) at a coarse spacing ``dx`` [m]:
 the input of ``wsph plot``'s tests."""
 import wsph
 
@@ -16,6 +16,7 @@ def build(dx=0.04, L=0.8, H=0.4, t_end=0.1, output_every=0.05, probe_every=0.01)
     scene.gauge("eta_left", 0.2 * L)
     scene.gauge("eta_right", 0.8 * L)
     scene.load("block")
+    scene.overtopping("over_block", 0.5 * L, 2 * dx)
     scene.set_probes(every=probe_every)
     scene.set_output(every=output_every, figures=0, field="p")
     return scene
