@@ -54,3 +54,21 @@ def test_numerics_options_of_a_validation_run():
     assert numerics_options(["cfl_acoustic=1.5", "wall_contact=false", "diffusion=delta", "kernel_tail_order=2"]) == {
         "cfl_acoustic": 1.5, "wall_contact": False, "diffusion": "delta", "kernel_tail_order": 2}
     assert numerics_options([]) == {} and numerics_options(None) == {}
+
+
+def test_flume_absorption_and_irregular_rows(tmp_path):
+    """The damping zone's rows pass below Kr = 10 % over 20 periods; the irregular sea's within 5 %
+    over 200 waves; shorter records are shown, not judged."""
+    ab = {"case": "absorption", "T": 1.5, "h": 0.3, "H_target": 0.03, "dx": 0.01, "zone": [4.5, 6.7], "strength": 10.0,
+          "periods": 20, "particles": 20000, "steps": 1000, "wall_s": 30.0, "H_incident": 0.03, "Kr": 0.04,
+          "mass_change": 0.0, "device": "H100"}
+    irr = {"case": "irregular_sea", "Hm0_target": 0.04, "Tp_target": 1.0, "h": 0.3, "dx": 0.01, "waves": 200,
+           "zero_crossing_waves": 260, "particles": 17000, "steps": 5e5, "wall_s": 160.0, "Hm0": 0.041, "Tp": 1.0,
+           "errors": {"Hm0": 0.025, "Tp": 0.0, "Hm0_incident": 0.01}, "Kr": 0.05, "H13": 0.039, "Hmax": 0.07,
+           "passed": True, "device": "H100"}
+    write(tmp_path, "results_full_flume.json", [ab, dict(ab, T=1.0, Kr=0.12), dict(ab, T=2.0, periods=10), irr])
+    write_report(str(tmp_path), "full")
+    text = (tmp_path / "report.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| 1.5 |") or line.startswith("| 1.0 |")
+            or line.startswith("| 2.0 |") or line.startswith("| 0.04 |")]
+    assert [r.split("|")[-2].strip() for r in rows] == ["PASS", "FAIL", "shown (fewer than 20 periods)", "PASS"]

@@ -298,6 +298,45 @@ def flume_section(res, out):
     return lines
 
 
+def absorption_section(res):
+    from tools.validation.absorption import KR_LIMIT
+
+    lines = ["## Passive absorption: a damping zone one wavelength long (reflection coefficient)", "",
+             "Regular waves (first-order piston, H = 0.03 m) in a flume of two wavelengths of water before a damping "
+             "zone one wavelength long (`scene.damping_zone`, quadratic ramp). Three gauges one wavelength from the "
+             "paddle, Mansard & Funke (1980) separation of the first harmonic over the last whole periods, once the "
+             f"zone's reflection has come back. Criterion: Kr < {KR_LIMIT * 100:.0f} %.", "",
+             "| T [s] | h [m] | dx | zone [m] | strength [1/s] | periods | particles | steps | wall [s] | incident H [m] | Kr | mass change | device | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in res:
+        ok = r["Kr"] < KR_LIMIT and r["periods"] >= 20
+        lines.append(f"| {r['T']} | {r['h']} | {r['dx']} | {r['zone'][0]:.3f}-{r['zone'][1]:.3f} | {r['strength']:g} | "
+                     f"{r['periods']} | {r['particles']} | {r['steps']} | {r['wall_s']:.1f} | {r['H_incident']:.4f} | "
+                     f"{r['Kr'] * 100:.2f} % | {r['mass_change']:.1e} | {r.get('device', '')} | "
+                     f"{_verdict(ok) if r['periods'] >= 20 else 'shown (fewer than 20 periods)'} |")
+    return lines + [""]
+
+
+def irregular_section(res):
+    from tools.validation.irregular_sea import TOLERANCE
+
+    lines = ["## Irregular sea (JONSWAP piston signal; Hm0 and Tp near the paddle)", "",
+             "A JONSWAP sea (gamma 3.3) from `wsph.motion.irregular_piston` (Biesel per component, seeded random "
+             "phases) in a flume with a damping zone; the gauge 2 h from the paddle over one whole repeat period of "
+             f"the sea. Criterion: Hm0 and Tp within {TOLERANCE * 100:.0f} % of the target over at least 200 waves.", "",
+             "| Hm0 target [m] | Tp target [s] | h [m] | dx | waves (zero-crossing) | particles | steps | wall [s] | Hm0 | Tp | incident Hm0 | Kr | H1/3 | Hmax | device | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in res:
+        e = r["errors"]
+        enough = r["waves"] >= 200
+        lines.append(f"| {r['Hm0_target']} | {r['Tp_target']} | {r['h']} | {r['dx']} | {r['waves']} ({r['zero_crossing_waves']}) | "
+                     f"{r['particles']} | {r['steps']} | {r['wall_s']:.1f} | {r['Hm0']:.4f} ({e['Hm0'] * 100:+.2f} %) | "
+                     f"{r['Tp']:.3f} ({e['Tp'] * 100:+.2f} %) | {e['Hm0_incident'] * 100:+.2f} % | {r['Kr']:.3f} | "
+                     f"{r['H13']:.4f} | {r['Hmax']:.4f} | {r.get('device', '')} | "
+                     f"{_verdict(r['passed']) if enough else 'shown (fewer than 200 waves)'} |")
+    return lines + [""]
+
+
 def wall_section(res, out):
     lines = ["## Thin wall between two reservoirs (multi-node ghosts; the paper's cost argument)", "",
              "A wall of thickness s on the bed, water 0.30 m on the left and 0.20 m on the right, 3 s. "
@@ -366,6 +405,8 @@ def write_report(out, size="full"):
     turned = [r for r in res if r["case"] == "turned_walls"]
     flume = [r for r in res if r["case"] == "wave_flume"]
     wall = [r for r in res if r["case"] == "thin_wall"]
+    absorption = [r for r in res if r["case"] == "absorption"]
+    irregular = [r for r in res if r["case"] == "irregular_sea"]
     if still:
         lines += still_section(still, out)
     if dam:
@@ -378,6 +419,10 @@ def write_report(out, size="full"):
         lines += flume_section(flume, out)
     if wall:
         lines += wall_section(wall, out)
+    if absorption:
+        lines += absorption_section(absorption)
+    if irregular:
+        lines += irregular_section(irregular)
     tmp = os.path.join(out, "report.md.tmp")
     with open(tmp, "w") as f:
         f.write("\n".join(lines) + "\n")

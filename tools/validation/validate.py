@@ -1,6 +1,6 @@
 """Validation of the wall model against hydrostatics, a dam break and piston wave generation.
 
-    python -m tools.validation.validate run    [--device cuda] [--size full|ci] [--out runs/validation] [--only still,dam,impact,turned,flume,wall]
+    python -m tools.validation.validate run    [--device cuda] [--size full|ci] [--out runs/validation] [--only still,dam,impact,turned,flume,wall,absorption,irregular]
     python -m tools.validation.validate report [--out runs/validation]
 
 ``run`` simulates (needs only warp, numpy and wsph: it runs on the GPU machine) and
@@ -36,14 +36,20 @@ USE_GRAPH = True  # --no-graph: plain launches on CUDA
 DAM_IMPACT_END = 10.0
 
 #: the validation's cases, in the order ``run`` runs them (``--only`` picks a subset)
-CASES = "still,wall,dam,turned,impact,flume"
+CASES = "still,wall,dam,turned,impact,flume,absorption,irregular"
 
 SIZES = {
-    "full": dict(tank_dx=0.01, tank_dx_finer=0.005, dam_n=60, flume_dx=0.01, flume_L=8.0, wall_s=0.02, impact_n=80),
-    "mid": dict(tank_dx=0.015, tank_dx_finer=None, dam_n=40, flume_dx=0.015, flume_L=7.0, wall_s=0.04, impact_n=40),
-    "ci": dict(tank_dx=0.02, tank_dx_finer=None, dam_n=20, flume_dx=0.02, flume_L=5.0, wall_s=0.08, impact_n=20),
-    "smoke": dict(tank_dx=0.03, tank_dx_finer=None, dam_n=10, flume_dx=0.03, flume_L=3.0, wall_s=0.12, impact_n=10),
+    "full": dict(tank_dx=0.01, tank_dx_finer=0.005, dam_n=60, flume_dx=0.01, flume_L=8.0, wall_s=0.02, impact_n=80,
+                 absorption_periods=20, irregular_waves=200),
+    "mid": dict(tank_dx=0.015, tank_dx_finer=None, dam_n=40, flume_dx=0.015, flume_L=7.0, wall_s=0.04, impact_n=40,
+                absorption_periods=20, irregular_waves=100),
+    "ci": dict(tank_dx=0.02, tank_dx_finer=None, dam_n=20, flume_dx=0.02, flume_L=5.0, wall_s=0.08, impact_n=20,
+               absorption_periods=10, irregular_waves=20),
+    "smoke": dict(tank_dx=0.03, tank_dx_finer=None, dam_n=10, flume_dx=0.03, flume_L=3.0, wall_s=0.12, impact_n=10,
+                  absorption_periods=5, irregular_waves=10),
 }
+# absorption and irregular run at the size's flume_dx: their rows are the flume's, with a damping
+# zone (tools/validation/absorption.py, tools/validation/irregular_sea.py)
 # The still tank is gated at the flume's dx (H/dx = 30 in both): the walls are checked at the
 # resolution the waves are validated at. tank_dx_finer (H/dx = 60) is run and shown, not gated:
 # there single particles rearrange by the lattice mechanism of docs/known-issues.md ("Still tank: the
@@ -354,6 +360,22 @@ def run(args):
             hs = [g["H"] for g in r["gauges"] if g["H"]]
             print(f"flume T={T} h={h} H={H} madsen={so}: H/H_target {np.round(np.array(hs) / H, 3).tolist()}, "
                   f"{r['wall_s']:.1f} s", flush=True)
+    if "absorption" in only:
+        from tools.validation.absorption import CASES as ABSORPTION_CASES, reflection_case
+
+        for T, h, H in ABSORPTION_CASES:
+            res.append(reflection_case(T, h, H, dx=args.flume_dx or SIZES[args.size]["flume_dx"],
+                                       periods=SIZES[args.size]["absorption_periods"], device=args.device))
+            save()
+            print(f"absorption T={T} h={h}: Kr {res[-1]['Kr'] * 100:.2f} %, {res[-1]['wall_s']:.1f} s", flush=True)
+    if "irregular" in only:
+        from tools.validation.irregular_sea import irregular_case
+
+        res.append(irregular_case(dx=args.flume_dx or SIZES[args.size]["flume_dx"],
+                                  n_waves=SIZES[args.size]["irregular_waves"], device=args.device))
+        save()
+        e = res[-1]["errors"]
+        print(f"irregular sea: Hm0 {e['Hm0'] * 100:+.2f} %, Tp {e['Tp'] * 100:+.2f} %, {res[-1]['wall_s']:.1f} s", flush=True)
     save()
     print("wrote", path)
 
