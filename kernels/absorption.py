@@ -1,8 +1,16 @@
-"""Damping zones on the device (``wsph.absorption``): the velocity relaxed towards rest after each RK4 step."""
+"""Wave absorption on the device (``wsph.absorption``): damping zones (the velocity relaxed towards
+rest after each RK4 step) and absorbing paddles (the face's elevation measured at each step, the
+paddle's velocity corrected)."""
 import warp as wp
 
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})
+
+from .bodies import ANY_SECTOR, Solids
+from .interpolation import shepard_weight
+from .motion import table_point
+from .neighbours import CellGrid
+from .numerics import FluidParams
 
 
 @wp.func
@@ -27,3 +35,74 @@ def relax_velocity(x: wp.array(dtype=wp.vec2), dt: wp.array(dtype=float), zones:
         s += damping_rate(x[i][0], zones[k])
     if s > 0.0:
         u[i] = u[i] * wp.exp(-s * dt[0])
+
+
+@wp.kernel
+def face_shepard_sums(
+    cells: CellGrid,
+    x: wp.array(dtype=wp.vec2),
+    rho: wp.array(dtype=float),
+    mass: wp.array(dtype=float),
+    gauge_body: wp.array(dtype=wp.int32),
+    gauge_x: wp.array(dtype=float),
+    z: wp.array(dtype=float),
+    solids: Solids,
+    prm: FluidParams,
+    out: wp.array2d(dtype=float),
+):
+    """S = sum_j W V_j at (gauge_x + the body's x offset, z_k) for each absorbing paddle a (dim A x K)."""
+    a, k = wp.tid()
+    p = wp.vec2(gauge_x[a] + solids.offset[gauge_body[a]][0], z[k])
+    out[a, k] = shepard_weight(p, cells, x, rho, mass, -1, ANY_SECTOR, solids, prm)[0]
+
+
+@wp.kernel
+def paddle_correction(
+    sums: wp.array2d(dtype=float),
+    z: wp.array(dtype=float),
+    z_swl: float,
+    gain: wp.array(dtype=float),
+    motion_of: wp.array(dtype=wp.int32),
+    time: wp.array(dtype=wp.float64),
+    motion_first: wp.array(dtype=wp.int32),
+    motion_count: wp.array(dtype=wp.int32),
+    motion_dt: wp.array(dtype=float),
+    motion_wrap: wp.array(dtype=wp.vec2),
+    target: wp.array(dtype=float),
+    correction: wp.array(dtype=wp.vec2),
+    eta_measured: wp.array(dtype=float),
+):
+    """u_c = -gain (eta_m - eta_T(t)) (Schaffer & Klopman 2000, shallow water: gain = sqrt(g/h)),
+    eta_m the highest z where S crosses 1/2 (linear between the points; the gauges' rule) minus
+    z_SWL; correction[m] = (x_c, u_c) for the paddle's motion m."""
+    a = wp.tid()
+    nz = z.shape[0]
+    top = int(-1)
+    for k in range(nz):
+        if sums[a, k] >= 0.5:
+            top = k
+    zs = z[0]
+    if top >= 0:
+        zs = z[top]
+        if top + 1 < nz:
+            s0 = sums[a, top]
+            s1 = sums[a, top + 1]
+            zs = z[top] + (s0 - 0.5) / (s0 - s1) * (z[top + 1] - z[top])
+    m = motion_of[a]
+    kw = table_point(time[0], motion_first[m], motion_count[m], motion_dt[m], motion_wrap[m])
+    k = int(kw[0])
+    w = kw[1]
+    eta_t = target[k] * (1.0 - w) + target[k + 1] * w
+    eta_m = zs - z_swl
+    eta_measured[a] = eta_m
+    correction[m] = wp.vec2(correction[m][0], -gain[a] * (eta_m - eta_t))
+
+
+@wp.kernel
+def advance_correction(dt: wp.array(dtype=float), motion_of: wp.array(dtype=wp.int32),
+                       correction: wp.array(dtype=wp.vec2)):
+    """x_c <- x_c + dt u_c at the end of the step (u_c held over the step)."""
+    a = wp.tid()
+    m = motion_of[a]
+    c = correction[m]
+    correction[m] = wp.vec2(c[0] + dt[0] * c[1], c[1])

@@ -1,11 +1,27 @@
 """Prescribed body motion on the device: the motion tables of ``wsph.motion`` interpolated at
-each RK4 stage time."""
+each RK4 stage time, plus an absorbing paddle's correction (``kernels.absorption``)."""
 import warp as wp
 
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})
 
 from .bodies import Solids
+
+
+@wp.func
+def table_point(t64: wp.float64, first: int, count: int, step: float, wrap: wp.vec2) -> wp.vec2:
+    """(k, w): the table row k (absolute index) and weight w in [0, 1] of time t in a motion's table
+    (rows every ``step`` from t = 0; wrap = (t_w, P): beyond t_w + P the motion repeats with period
+    P, 0: held at the end); the value is row k (1 - w) + row k+1 w."""
+    tw = wp.float64(wrap[0])
+    period = wp.float64(wrap[1])
+    if period > wp.float64(0.0) and t64 > tw + period:
+        t64 = tw + wp.mod(t64 - tw, period)
+    t = float(t64)
+    q = wp.max(t / step, 0.0)
+    i = wp.min(int(q), count - 2)
+    w = wp.min(q - float(i), 1.0)
+    return wp.vec2(float(first + i), w)
 
 
 @wp.kernel
@@ -21,25 +37,19 @@ def body_kinematics(
     table_d: wp.array(dtype=wp.vec2),
     table_v: wp.array(dtype=wp.vec2),
     table_a: wp.array(dtype=wp.vec2),
+    correction: wp.array(dtype=wp.vec2),
     solids: Solids,
 ):
-    """Displacement, velocity, acceleration of each moving body at t + c dt (linear in the table).
-
-    motion_wrap = (t_w, P): beyond t_w + P the motion repeats with period P (0: held at the end).
-    """
+    """Displacement, velocity, acceleration of each moving body at t + c dt (linear in the table),
+    plus the motion's correction (x_c, u_c) (0 unless the paddle absorbs): x + x_c + c dt u_c along x,
+    v + u_c (u_c is held over a step)."""
     m = wp.tid()
     b = motion_body[m]
-    tw = wp.float64(motion_wrap[m][0])
-    period = wp.float64(motion_wrap[m][1])
-    t64 = time[0] + wp.float64(c_stage * dt[0])
-    if period > wp.float64(0.0) and t64 > tw + period:
-        t64 = tw + wp.mod(t64 - tw, period)
-    t = float(t64)
-    q = wp.max(t / motion_dt[m], 0.0)
-    n = motion_count[m]
-    i = wp.min(int(q), n - 2)
-    w = wp.min(q - float(i), 1.0)
-    k = motion_first[m] + i
-    solids.offset[b] = table_d[k] * (1.0 - w) + table_d[k + 1] * w
-    solids.velocity[b] = table_v[k] * (1.0 - w) + table_v[k + 1] * w
+    kw = table_point(time[0] + wp.float64(c_stage * dt[0]), motion_first[m], motion_count[m], motion_dt[m],
+                     motion_wrap[m])
+    k = int(kw[0])
+    w = kw[1]
+    c = correction[m]
+    solids.offset[b] = table_d[k] * (1.0 - w) + table_d[k + 1] * w + wp.vec2(c[0] + c_stage * dt[0] * c[1], 0.0)
+    solids.velocity[b] = table_v[k] * (1.0 - w) + table_v[k + 1] * w + wp.vec2(c[1], 0.0)
     solids.accel[b] = table_a[k] * (1.0 - w) + table_a[k + 1] * w

@@ -1,6 +1,7 @@
 """Damping zones (``wsph.absorption``): the relaxation u <- u exp(-sigma(x) dt) after each step,
 with sigma = strength ((x - x0) / (x1 - x0))^2; no particle removed, the mass exact."""
 import math
+import os
 
 import numpy as np
 import pytest
@@ -87,3 +88,44 @@ def test_zone_relaxes_a_stream_and_keeps_the_mass():
     ke = lambda f: 0.5 * np.sum(f["mass"] * (f["u"].astype(float) ** 2 + f["w"].astype(float) ** 2))  # noqa: E731
     assert ke(d) == pytest.approx(ke(d0) * math.exp(-2 * strength * t_end), rel=2e-4)
     assert np.array_equal(d["id"], d0["id"]) and np.array_equal(d["mass"], d0["mass"])
+
+
+HUMP = os.path.join(os.path.dirname(os.path.abspath(__file__)), "scenes", "hump_flume.py")
+
+
+def _waves_left(absorbing, t0=2.5, t1=3.5):
+    """The standard deviation of eta over [t0, t1] s at seven gauges along the hump flume."""
+    sc = wsph.load_scene(HUMP, absorbing=absorbing, t_end=t1, dx=0.03, h=0.21, hump=0.06, L=1.5)
+    sim = Simulation(sc, device="cpu")
+    sim.run()
+    g = sim.probes()["gauges"]
+    sel = g["t"] >= t0 - 1e-9
+    eta = np.array([g[f"g{k}"][sel] for k in range(1, 8)])
+    return float(np.sqrt(np.mean((eta - eta.mean(axis=1, keepdims=True)) ** 2))), sim
+
+
+@pytest.mark.slow
+def test_absorbing_paddle_lets_the_waves_out():
+    """A hump of water (0.06 m on 0.21 m, over 0.45 m) released in a 1.5 m flume closed by a wall,
+    the piston at rest: its two pulses reach the paddle by about 1.5 s (c = sqrt(g h) = 1.4 m/s).
+    Without absorption they go on bouncing (the flume loses little in 3.5 s: the waves left over
+    [2.5, 3.5] s are as high as at 0.5 s); with the absorbing paddle (target elevation 0, so it
+    only absorbs) they leave through it: what is left is below half of it (measured 0.38 at dx =
+    0.03 m; the shallow-water gain over-corrects the pulse's shorter components, kh up to ~1,
+    by kh / tanh kh ~ 1.3), and the paddle has moved (it absorbed by moving) by less than the
+    hump's volume per depth would need it to (V / h = 0.13 m)."""
+    left_on, sim = _waves_left(True)
+    left_off, _ = _waves_left(False)
+    assert left_off > 0.008  # the pulses are still there without absorption
+    assert left_on < 0.5 * left_off
+    x_c = float(sim.solver.solids.motion["correction"].numpy()[0, 0])
+    assert 0.0 < abs(x_c) < 0.13
+
+
+def test_absorbing_paddle_needs_a_motion_that_knows_its_elevation():
+    from wsph.motion import TimeSeries
+
+    sc = wsph.Scene(name="p", dx=0.02, t_end=1.0)
+    t = np.linspace(0, 1, 11)
+    with pytest.raises(wsph.InputError, match="absorbing=True needs a motion"):
+        sc.piston(0.0, 0.0, 0.4, TimeSeries(t, np.zeros_like(t)), absorbing=True)

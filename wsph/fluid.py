@@ -9,7 +9,7 @@ al. 2015) is, all on the device:
    term D_i (eq. 2-9), which is stored;
 3. dt from max |u| and max |du/dt| (device reduction), clipped to the stop time;
 4. stages 2-4 with D_i frozen; RK4 update; the velocity relaxed in damping zones
-   (``wsph.absorption``); (with ``Numerics.keep_out``, particles
+   (``wsph.absorption``; an absorbing paddle measures its face's elevation before stage 1); (with ``Numerics.keep_out``, particles
    inside a static body put back on its nearest face); t += dt.
 
 On CUDA the step is captured once as a CUDA graph and replayed; the host reads
@@ -263,6 +263,7 @@ class FluidSolver:
         self._begin()
         for launch in self.at_step_start:
             launch()
+        self.solids.measure_paddles(self.cells.cells, s, self.prm, self.time)  # absorbing paddles: eta at the face
         self._stage_rates(first=True)
         self._choose_dt()
         for stage, (c_next, weight) in enumerate(_RK4):
@@ -275,6 +276,7 @@ class FluidSolver:
                   inputs=[self.x0, self.u0, self.rho0, self.kx, self.ku, self.krho,
                           self.acc_x, self.acc_u, self.acc_rho, self.dt],
                   outputs=[s.x, s.u, s.rho])
+        self.solids.advance_paddles(self.dt)
         if self._damping is not None:
             wp.launch(kabs.relax_velocity, dim=self.n, device=self.device, inputs=[s.x, self.dt, self._damping],
                       outputs=[s.u])
@@ -366,6 +368,8 @@ class FluidSolver:
             "mass": s.mass.numpy().copy(), "ids": s.ids.numpy().copy(),
             "time": self.time.numpy().copy(), "steps": self.steps.numpy().copy(), "dt": self.dt.numpy().copy(),
             "dt_stable": self.dt_stable.numpy().copy(),
+            **({"paddle_correction": self.solids.motion["correction"].numpy().copy()}
+               if getattr(self.solids, "n_absorbers", 0) else {}),
         }
 
     def load_state(self, d: dict):
@@ -377,6 +381,9 @@ class FluidSolver:
                          (self.time, "time"), (self.steps, "steps"), (self.dt, "dt"),
                          (self.dt_stable, "dt_stable")):
             arr.assign(np.ascontiguousarray(d[key]).astype(arr.numpy().dtype).reshape(arr.numpy().shape))
+        if getattr(self.solids, "n_absorbers", 0) and "paddle_correction" in d:  # absorbing paddles' (x_c, u_c)
+            c = self.solids.motion["correction"]
+            c.assign(np.ascontiguousarray(d["paddle_correction"], dtype=np.float32).reshape(c.shape[0], 2))
 
     def check(self, band: float, domain, max_report: int = 8) -> list:
         """Particles that are NaN, outside |rho/rho0-1| <= band, through a container wall (outside

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
-from .waves import biesel_height_to_stroke, irregular_components, madsen_second_order_amplitude, wave_number
+from .waves import (biesel_height_to_stroke, irregular_components, madsen_second_order_amplitude,
+                    stokes2_second_harmonic_amplitude, wave_number)
 
 
 def _ramp(t, t_ramp):
@@ -85,6 +86,19 @@ class PistonSine:
         H = self.stroke * biesel_height_to_stroke(wave_number(self.period, h, g), h)
         return {"H": float(H), "T": self.period, "second_order": self.e2 != 0.0, "what": "H"}
 
+    def target_elevation(self, t, h, g=9.81) -> np.ndarray:
+        """eta_T(t) [m]: the progressive wave this paddle makes, at its face, by linear theory
+        (Biesel), r(t) [(H/2) cos(w (t + t0)) + a2 cos(2 w (t + t0))], H = stroke x Biesel's H/S,
+        a2 the bound Stokes second harmonic when the paddle has Madsen's term (else 0), r the ramp,
+        t0 ``phase_time`` (the crest comes with the paddle's largest forward speed): what an
+        absorbing paddle compares its face's elevation with (``wsph.absorption``)."""
+        t = np.asarray(t, dtype=np.float64)
+        H = self.design_wave(h, g)["H"]
+        a2 = stokes2_second_harmonic_amplitude(H, self.period, h, g) if self.e2 != 0.0 else 0.0
+        w = 2 * math.pi / self.period
+        q = t + self.phase_time
+        return _ramp(t, self.ramp)[0] * (0.5 * H * np.cos(w * q) + a2 * np.cos(2 * w * q))
+
     @property
     def phase_time(self) -> float:
         """t0 [s]: 0 for "sine"; for "rest" the time in (-T/2, 0] of X's minimum, where X' = a1 w
@@ -145,6 +159,9 @@ class TimeSeries:
     ramp: float = 0.0
     #: the sea it makes, if known (``irregular_piston``): (Hm0 [m], Tp [s]) for the scene's checks
     sea: tuple | None = None
+    #: the elevation eta_T [m] it makes at its face, on the times t, if known (``irregular_piston``;
+    #: zeros for a paddle that only absorbs): what an absorbing paddle compares with
+    eta: np.ndarray | None = None
 
     def __post_init__(self):
         self.t = np.asarray(self.t, dtype=np.float64)
@@ -155,12 +172,24 @@ class TimeSeries:
             raise InputError("time series: t must increase strictly")
         if not (math.isfinite(self.ramp) and self.ramp >= 0):
             raise InputError(f"time series: ramp must be >= 0 s, got {self.ramp}")
+        if self.eta is not None:
+            self.eta = np.asarray(self.eta, dtype=np.float64)
+            if self.eta.shape != self.t.shape or not np.all(np.isfinite(self.eta)):
+                raise InputError("time series: eta must be finite and of the shape of t")
 
     def design_wave(self, h, g=9.81) -> dict | None:
         """{"H": Hm0, "T": Tp, "second_order": False} of the sea it was made for, or None."""
         if self.sea is None:
             return None
         return {"H": float(self.sea[0]), "T": float(self.sea[1]), "second_order": False, "what": "Hm0"}
+
+    def target_elevation(self, t, h=None, g=9.81):
+        """eta_T(t) [m] at the face (the series' ``eta``, ramped like x; 0 after its end), or None."""
+        if self.eta is None:
+            return None
+        t = np.asarray(t, dtype=np.float64)
+        inside = (t >= self.t[0]) & (t <= self.t[-1])
+        return np.where(inside, np.interp(t, self.t, self.eta), 0.0) * _ramp(t - self.t[0], self.ramp)[0]
 
     def table(self):
         """Sampled at a quarter of the finest spacing over the series; held after its end."""
@@ -210,16 +239,26 @@ def irregular_piston(Hm0, Tp, h, duration, band=None, gamma=3.3, seed=0, spectru
         raise InputError(f"irregular sea: duration must be > 0 s, got {duration}")
     step = 1.0 / (float(f.max()) * samples_per_period)
     t = np.arange(0.0, float(duration) + 0.5 * step, step)
-    x = np.concatenate([np.sin(2.0 * np.pi * np.outer(tb, f) + phi) @ (a / m1)  # in blocks: an hour of
-                        for tb in np.array_split(t, max(1, t.size // 4096))])  # waves has ~1e4 components
-    return TimeSeries(t, x, ramp=2.0 * float(Tp) if ramp is None else float(ramp), sea=(float(Hm0), float(Tp)))
+    blocks = np.array_split(t, max(1, t.size // 4096))  # in blocks: an hour of waves has ~1e4 components
+    x = np.concatenate([np.sin(2.0 * np.pi * np.outer(tb, f) + phi) @ (a / m1) for tb in blocks])
+    eta = np.concatenate([np.cos(2.0 * np.pi * np.outer(tb, f) + phi) @ a for tb in blocks])  # at the face, x = 0
+    return TimeSeries(t, x, ramp=2.0 * float(Tp) if ramp is None else float(ramp), sea=(float(Hm0), float(Tp)),
+                      eta=eta)
 
 
 def motion_table(motion):
     """(dt, disp (N, 2), vel, acc, wrap_start, wrap_period) sampled from t = 0 on the motion's own
     grid (independent of the run's end time, so a resumed run interpolates the same table)."""
     step, span, wrap_start, wrap_period = motion.table()
-    n = int(math.ceil(span / step)) + 2
-    t = np.arange(n) * step
-    d, v, a = motion.sample(t)
+    d, v, a = motion.sample(_table_times(step, span))
     return step, d, v, a, wrap_start, wrap_period
+
+
+def _table_times(step, span):
+    return np.arange(int(math.ceil(span / step)) + 2) * step
+
+
+def target_table(motion, h, g=9.81):
+    """The target elevation eta_T (N,) [m] on ``motion_table``'s grid (for an absorbing paddle)."""
+    step, span, _, _ = motion.table()
+    return motion.target_elevation(_table_times(step, span), h, g)

@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .absorption import DEFAULT_DAMPING_STRENGTH, DampingZone
+from .absorption import DEFAULT_DAMPING_STRENGTH, ActivePaddle, DampingZone
 from .bodies import SLIP, BodySpec, ContainerSpec, Layout, check_solids, holds_site
 from .catalogue import find_scene
 from .errors import InputError, SceneWarning
@@ -171,6 +171,7 @@ class Scene:
     loads: list = field(default_factory=list)
     overtopping_lines: list = field(default_factory=list)
     damping_zones: list = field(default_factory=list)
+    active_paddles: list = field(default_factory=list)
     probe_every: float | None = None
     figure_bounds: tuple | None = None  # (xmin, xmax, zmin, zmax) of the PNG figures; None: all fluid
     numerics_overrides: dict = field(default_factory=dict)
@@ -281,15 +282,25 @@ class Scene:
         """An axis-aligned rectangular body [x0, x1] x [z0, z1]."""
         return self.body(name, [(x0, z0), (x1, z0), (x1, z1), (x0, z1)], **kw)
 
-    def piston(self, x_face, z0, z1, motion, name="piston") -> "Scene":
+    def piston(self, x_face, z0, z1, motion, name="piston", absorbing=False) -> "Scene":
         """A vertical piston wavemaker whose wetted face is at x = x_face at rest (fluid on its right).
 
         It reaches R = 4 dx below z0 so the corner with the bed has a full ghost support
-        (those ghosts take their node through the corner point).
+        (those ghosts take their node through the corner point). ``absorbing``: active
+        absorption, the paddle's velocity corrected from the elevation at its face so that
+        waves coming back leave through it (``wsph.absorption.ActivePaddle``; the motion must
+        know the elevation it makes: ``PistonSine``, ``irregular_piston``).
         """
         d = self.dx
-        return self.body(name, [(x_face - 6 * d, z0 - 4 * d), (x_face, z0 - 4 * d), (x_face, z1),
-                                (x_face - 6 * d, z1)], ghosts="classical", motion=motion, wet_faces=(1,))
+        self.body(name, [(x_face - 6 * d, z0 - 4 * d), (x_face, z0 - 4 * d), (x_face, z1),
+                         (x_face - 6 * d, z1)], ghosts="classical", motion=motion, wet_faces=(1,))
+        if absorbing:
+            if getattr(motion, "target_elevation", None) is None or (
+                    getattr(motion, "eta", 0) is None):
+                raise InputError(f"piston '{name}': absorbing=True needs a motion that knows the elevation it makes "
+                                 f"(PistonSine, irregular_piston, or a TimeSeries with eta)")
+            self.active_paddles.append(ActivePaddle(str(name), float(x_face)))
+        return self
 
     # -- wave absorption ---------------------------------------------------------------
     def damping_zone(self, x0, x1, strength=DEFAULT_DAMPING_STRENGTH) -> "Scene":
@@ -462,6 +473,7 @@ class Scene:
             "bodies": [{"name": b.name, "vertices": b.polygon.vertices.tolist(), "ghosts": b.ghosts, "slip": b.slip,
                         "moving": b.motion is not None} for b in self.bodies],
             "damping_zones": [z.record() for z in self.damping_zones],
+            "absorbing_paddles": [p.record() for p in self.active_paddles],
         }
 
     def outlines(self) -> list:

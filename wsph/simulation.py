@@ -181,7 +181,8 @@ class Simulation:
         if scene.container is not None or scene.bodies:
             from .solids import build_solids
 
-            solids = build_solids(scene.container, scene.bodies, self.numerics, self.device)
+            solids = build_solids(scene.container, scene.bodies, self.numerics, self.device,
+                                  absorbers=[p.resolve(scene, self.numerics) for p in scene.active_paddles])
         self.solver = FluidSolver(self.numerics, x, u, rho, mass=rho * scene.dx**2, device=self.device,
                                   solids=solids, use_graph=use_graph, bounds=scene.domain, ids=ids,
                                   damping=scene.damping_zones)

@@ -14,6 +14,7 @@ import numpy as np
 import warp as wp
 
 from .ghosts import ghost_blocks, full_node_weights
+from .kernels import absorption as kabs
 from .kernels import bodies as kbodies
 from .kernels import ghosts as kg
 from .kernels import interpolation as kinterp
@@ -38,8 +39,9 @@ class SolidSet:
     #: the one-thread-per-slot launch (a fallback and a baseline for tools/bench/bench.py)
     GHOST_LANES = int(os.environ.get("WSPH_GHOST_LANES", "32"))
 
-    def __init__(self, container, bodies, blocks, numerics, device, r_search):
+    def __init__(self, container, bodies, blocks, numerics, device, r_search, absorbers=()):
         self.device = device
+        self.absorbers = list(absorbers)  # ActivePaddle.resolve() dicts
         self.ghost_lanes = self.GHOST_LANES if wp.get_device(device).is_cuda else 1
         self.container, self.bodies, self.blocks = container, list(bodies), blocks
         self.numerics = numerics
@@ -138,7 +140,8 @@ class SolidSet:
         moving = [(i + 1, b.motion) for i, b in enumerate(self.bodies) if b.motion is not None]
         self.n_moving = len(moving)
         dev = self.device
-        bodies, first, count, dts, wraps, d, v, a = [], [], [], [], [], [], [], []
+        bodies, first, count, dts, wraps, d, v, a, eta = [], [], [], [], [], [], [], [], []
+        targets = {r["body"]: r["eta"] for r in self.absorbers}
         self.max_displacement = 0.0
         for bi, motion in moving:
             step, di, vi, ai, w0, wp_ = motion_table(motion)
@@ -151,13 +154,54 @@ class SolidSet:
             d += list(di)
             v += list(vi)
             a += list(ai)
+            eta += list(targets.get(bi, np.zeros(len(di))))
         as_vec = lambda x: wp.array(np.array(x, dtype=np.float32).reshape(-1, 2), dtype=wp.vec2, device=dev)  # noqa: E731
         self.motion = dict(
             body=wp.array(np.array(bodies, dtype=np.int32), dtype=wp.int32, device=dev),
             first=wp.array(np.array(first, dtype=np.int32), dtype=wp.int32, device=dev),
             count=wp.array(np.array(count, dtype=np.int32), dtype=wp.int32, device=dev),
             dt=wp.array(np.array(dts, dtype=np.float32), dtype=float, device=dev),
-            wrap=as_vec(wraps), d=as_vec(d), v=as_vec(v), a=as_vec(a))
+            wrap=as_vec(wraps), d=as_vec(d), v=as_vec(v), a=as_vec(a),
+            correction=wp.zeros(max(self.n_moving, 1), dtype=wp.vec2, device=dev),  # (x_c, u_c) per motion
+            eta=wp.array(np.array(eta, dtype=np.float32), dtype=float, device=dev))
+        self._make_absorbers(bodies)
+
+    def _make_absorbers(self, motion_bodies):
+        """The absorbing paddles' face gauges (``wsph.absorption.ActivePaddle``)."""
+        self.n_absorbers = len(self.absorbers)
+        if not self.n_absorbers:
+            return
+        dev = self.device
+        r = self.absorbers
+        z = r[0]["z"]
+        self.absorb = dict(
+            motion=wp.array(np.array([motion_bodies.index(x["body"]) for x in r], dtype=np.int32), dtype=wp.int32,
+                            device=dev),
+            body=wp.array(np.array([x["body"] for x in r], dtype=np.int32), dtype=wp.int32, device=dev),
+            x=wp.array(np.array([x["x"] for x in r], dtype=np.float32), dtype=float, device=dev),
+            gain=wp.array(np.array([x["gain"] for x in r], dtype=np.float32), dtype=float, device=dev),
+            z=wp.array(np.asarray(z, dtype=np.float32), dtype=float, device=dev), z_swl=float(r[0]["z_swl"]),
+            sums=wp.zeros((self.n_absorbers, len(z)), dtype=float, device=dev),
+            eta_measured=wp.zeros(self.n_absorbers, dtype=float, device=dev))
+
+    def measure_paddles(self, cells, state, prm, time):
+        """Absorbing paddles: the face's elevation now and the velocity correction held over the step."""
+        if not getattr(self, "n_absorbers", 0):
+            return
+        ab, m = self.absorb, self.motion
+        wp.launch(kabs.face_shepard_sums, dim=(self.n_absorbers, ab["z"].shape[0]), device=self.device,
+                  inputs=[cells, state.x, state.rho, state.mass, ab["body"], ab["x"], ab["z"], self.solids, prm],
+                  outputs=[ab["sums"]])
+        wp.launch(kabs.paddle_correction, dim=self.n_absorbers, device=self.device,
+                  inputs=[ab["sums"], ab["z"], ab["z_swl"], ab["gain"], ab["motion"], time, m["first"], m["count"],
+                          m["dt"], m["wrap"], m["eta"]],
+                  outputs=[m["correction"], ab["eta_measured"]])
+
+    def advance_paddles(self, dt):
+        """x_c += dt u_c at the end of the step."""
+        if getattr(self, "n_absorbers", 0):
+            wp.launch(kabs.advance_correction, dim=self.n_absorbers, device=self.device,
+                      inputs=[dt, self.absorb["motion"]], outputs=[self.motion["correction"]])
 
     # -- per step / stage ----------------------------------------------------------------
     def set_kinematics_at_rest(self):
@@ -169,7 +213,7 @@ class SolidSet:
             m = self.motion
             wp.launch(kmotion.body_kinematics, dim=self.n_moving, device=self.device,
                       inputs=[time, dt, float(c_stage), m["body"], m["first"], m["count"], m["dt"], m["wrap"],
-                              m["d"], m["v"], m["a"], self.solids])
+                              m["d"], m["v"], m["a"], m["correction"], self.solids])
 
     def refresh(self, cells, state, prm, time, dt, c_stage):
         """Bodies at t + c dt, then MLS at every node and the ghost values (every RK stage)."""
@@ -190,11 +234,12 @@ class SolidSet:
                 "dry": int(np.sum(m == kinterp.MODE_DRY)), "hidden": int(np.sum(m == kg.MODE_HIDDEN))}
 
 
-def build_solids(container, bodies, numerics, device, origin=(0.0, 0.0), r_search=None) -> SolidSet:
-    """The ghosts of the container and of every body (``wsph.ghosts.ghost_blocks``), uploaded."""
+def build_solids(container, bodies, numerics, device, origin=(0.0, 0.0), r_search=None, absorbers=()) -> SolidSet:
+    """The ghosts of the container and of every body (``wsph.ghosts.ghost_blocks``), uploaded;
+    ``absorbers``: the absorbing paddles (``wsph.absorption.ActivePaddle.resolve`` dicts)."""
     blocks = ghost_blocks(container, bodies, numerics.dx, numerics.r_cut, origin)
     r_search = r_search or numerics.r_cut + numerics.skin_over_dx * numerics.dx
-    return SolidSet(container, bodies, blocks, numerics, device, r_search)
+    return SolidSet(container, bodies, blocks, numerics, device, r_search, absorbers)
 
 
 def empty_solids(device) -> SolidSet:

@@ -2,6 +2,7 @@
 far end of a piston flume (``scenes/wave_flume.py`` with ``damping_length``), for regular waves.
 
     python -m tools.validation.absorption --device cuda [--dx 0.01] [--periods 20] [--out runs/validation/absorption.json]
+    python -m tools.validation.absorption --active --device cuda [--dx 0.01] [--periods 20]
 
 Per case (T, h) = (1.5 s, 0.3 m) and (1.0 s, 0.3 m), H = 0.03 m (first-order paddle: the
 separation is linear), the flume is two wavelengths of water before a zone one wavelength long
@@ -10,6 +11,13 @@ separation is linear), the flume is two wavelengths of water before a zone one w
 sends back have reached them; ``wsph.waves.incident_reflected`` (Mansard & Funke 1980) separates
 the first harmonic into incident and reflected waves: Kr = a_R / a_I, criterion Kr < 10 %.
 Writes a JSON: per case Kr, incident and reflected heights, the zone, particles, steps, wall time.
+
+``--active``: active absorption at the paddle (``Scene.piston(absorbing=True)``) against a
+vertical wall at the far end (no damping zone), with and without it: the same separation, over
+the periods after the wall's reflection has been back at the paddle twice; with absorption the
+incident wave stays the paddle's own (H_incident / H -> 1: the reflection leaves through the
+paddle), without it the paddle reflects it again and the standing wave builds up
+(H_incident / H departs from 1; ``build_up`` = H_incident / H - 1).
 Needs only warp, numpy and wsph (the GPU machine has them).
 """
 from __future__ import annotations
@@ -77,6 +85,44 @@ def reflection_case(T, h, H, dx=0.01, periods=20, strength=None, zone_wavelength
             "device": wp.get_device(sim.device).name, "passed": bool(r["Kr"] < KR_LIMIT)}
 
 
+def active_case(T, h, H, dx=0.01, periods=20, absorbing=True, device=None):
+    """A flume of three wavelengths ending in a vertical wall, the paddle absorbing or not."""
+    import warp as wp
+
+    import wsph
+    from tools import REPO
+    from wsph import waves
+    from wsph.simulation import Simulation
+
+    lam = waves.wavelength(T, h)
+    L = 3.0 * lam
+    gauges = waves.separation_gauges(lam, lam)
+    cg = group_velocity(T, h)
+    ramp = 2.0
+    t0 = (ramp + 1.0) * T + (4.0 * L - gauges[0]) / cg  # back at the gauges after two round trips
+    t_end = t0 + periods * T
+    sc = wsph.load_scene(os.path.join(REPO, "scenes", "wave_flume.py"), h=h, T=T, H=H, L=L, dx=dx,
+                         second_order=False, ramp_periods=ramp, t_end=round(t_end, 6), absorbing=absorbing,
+                         gauges_in_depths=",".join(f"{x / h:.9g}" for x in gauges), probe_every=T / 40,
+                         output_every=round(t_end / 4, 6))
+    sc.set_output(vtk=False, usd=False, figures=0)
+    sim = Simulation(sc, device=device)
+    wall = time.time()
+    sim.run()
+    wall = time.time() - wall
+    g = sim.probes()["gauges"]
+    t = g["t"]
+    sel = t >= t_end - periods * T - 1e-6 * T
+    names = [n for n in g if n != "t"]
+    r = waves.incident_reflected(t[sel], [g[n][sel] for n in names], [gg.x for gg in sc.gauges], h,
+                                 band=(0.5 / T, 1.5 / T))
+    hi = float(2 * np.max(r["incident"]))
+    return {"case": "active_absorption", "T": T, "h": h, "H_target": H, "absorbing": absorbing, "dx": dx, "L": L,
+            "periods": periods, "H_incident": hi, "H_reflected": float(2 * np.max(r["reflected"])), "Kr": r["Kr"],
+            "build_up": hi / H - 1.0, "particles": sim.solver.n, "steps": sim.solver.step_count, "wall_s": wall,
+            "device": wp.get_device(sim.device).name}
+
+
 def main(argv=None):
     p = argparse.ArgumentParser(prog="python -m tools.validation.absorption", description=__doc__.split("\n\n")[0])
     p.add_argument("--device", default=None)
@@ -84,6 +130,7 @@ def main(argv=None):
     p.add_argument("--periods", type=int, default=20)
     p.add_argument("--strength", type=float, default=None, help="the zone's largest rate [1/s]")
     p.add_argument("--cases", default=None, help='"T,h,H;..." (default: (1.5, 0.3, 0.03) and (1.0, 0.3, 0.03))')
+    p.add_argument("--active", action="store_true", help="active absorption against a wall, with and without")
     p.add_argument("--out", default=os.path.join("runs", "validation", "absorption.json"))
     args = p.parse_args(argv)
     import warp as wp
@@ -91,7 +138,13 @@ def main(argv=None):
     wp.config.quiet = True
     cases = CASES if not args.cases else [tuple(float(v) for v in c.split(",")) for c in args.cases.split(";")]
     res = []
-    for T, h, H in cases:
+    for T, h, H in cases if args.active else ():
+        for absorbing in (True, False):
+            r = active_case(T, h, H, dx=args.dx, periods=args.periods, absorbing=absorbing, device=args.device)
+            res.append(r)
+            print(f"active absorption {absorbing} T = {T} s, h = {h} m: H_incident / H - 1 = {r['build_up'] * 100:+.1f} %, "
+                  f"Kr {r['Kr']:.3f}, {r['particles']} particles, {r['steps']} steps, {r['wall_s']:.1f} s", flush=True)
+    for T, h, H in () if args.active else cases:
         r = reflection_case(T, h, H, dx=args.dx, periods=args.periods, strength=args.strength, device=args.device)
         res.append(r)
         print(f"absorption T = {T} s, h = {h} m: Kr = {r['Kr'] * 100:.2f} % (incident H {r['H_incident']:.4f} m), "
