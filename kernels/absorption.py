@@ -6,11 +6,7 @@ import warp as wp
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})
 
-from .bodies import ANY_SECTOR, Solids
-from .interpolation import shepard_weight
 from .motion import table_point
-from .neighbours import CellGrid
-from .numerics import FluidParams
 
 
 @wp.func
@@ -38,27 +34,8 @@ def relax_velocity(x: wp.array(dtype=wp.vec2), dt: wp.array(dtype=float), zones:
 
 
 @wp.kernel
-def face_shepard_sums(
-    cells: CellGrid,
-    x: wp.array(dtype=wp.vec2),
-    rho: wp.array(dtype=float),
-    mass: wp.array(dtype=float),
-    gauge_body: wp.array(dtype=wp.int32),
-    gauge_x: wp.array(dtype=float),
-    z: wp.array(dtype=float),
-    solids: Solids,
-    prm: FluidParams,
-    out: wp.array2d(dtype=float),
-):
-    """S = sum_j W V_j at (gauge_x + the body's x offset, z_k) for each absorbing paddle a (dim A x K)."""
-    a, k = wp.tid()
-    p = wp.vec2(gauge_x[a] + solids.offset[gauge_body[a]][0], z[k])
-    out[a, k] = shepard_weight(p, cells, x, rho, mass, -1, ANY_SECTOR, solids, prm)[0]
-
-
-@wp.kernel
 def paddle_correction(
-    sums: wp.array2d(dtype=float),
+    sums: wp.array(dtype=float),
     z: wp.array(dtype=float),
     z_swl: float,
     gain: wp.array(dtype=float),
@@ -73,20 +50,22 @@ def paddle_correction(
     eta_measured: wp.array(dtype=float),
 ):
     """u_c = -gain (eta_m - eta_T(t)) (Schaffer & Klopman 2000, shallow water: gain = sqrt(g/h)),
-    eta_m the highest z where S crosses 1/2 (linear between the points; the gauges' rule) minus
-    z_SWL; correction[m] = (x_c, u_c) for the paddle's motion m."""
+    eta_m the highest z where the Shepard sum S (``kernels.measure.shepard_sum`` at the face gauge's
+    points z_k, paddle a's in sums[a K : (a + 1) K]) crosses 1/2 (linear between the points; the
+    gauges' rule) minus z_SWL; correction[m] = (x_c, u_c) for the paddle's motion m."""
     a = wp.tid()
     nz = z.shape[0]
+    base = a * nz
     top = int(-1)
     for k in range(nz):
-        if sums[a, k] >= 0.5:
+        if sums[base + k] >= 0.5:
             top = k
     zs = z[0]
     if top >= 0:
         zs = z[top]
         if top + 1 < nz:
-            s0 = sums[a, top]
-            s1 = sums[a, top + 1]
+            s0 = sums[base + top]
+            s1 = sums[base + top + 1]
             zs = z[top] + (s0 - 0.5) / (s0 - s1) * (z[top + 1] - z[top])
     m = motion_of[a]
     kw = table_point(time[0], motion_first[m], motion_count[m], motion_dt[m], motion_wrap[m])

@@ -84,18 +84,21 @@ def shepard_sum(
     rho: wp.array(dtype=float),
     mass: wp.array(dtype=float),
     points: wp.array(dtype=wp.vec2),
+    point_body: wp.array(dtype=wp.int32),
     solids: Solids,
     prm: FluidParams,
     due: wp.array(dtype=wp.int32),
     row: wp.array(dtype=wp.int32),
     out: wp.array(dtype=float),
 ):
-    """S(x) = sum_j W(x - x_j) V_j: 1 inside the fluid, 1/2 on a flat free surface, 0 outside.
-    Writes out[row[0] * n + k] when due[0] != 0."""
+    """S(x) = sum_j W(x - x_j) V_j: 1 inside the fluid, 1/2 on a flat free surface, 0 outside;
+    the points move with the body ``point_body`` (0: the static frame; an absorbing paddle's face
+    gauge moves with the paddle). Writes out[row[0] * n + k] when due[0] != 0."""
     if due[0] == 0:
         return
     k = wp.tid()
-    out[row[0] * points.shape[0] + k] = shepard_weight(points[k], cells, x, rho, mass, -1, ANY_SECTOR, solids, prm)[0]
+    p = points[k] + solids.offset[point_body[k]]
+    out[row[0] * points.shape[0] + k] = shepard_weight(p, cells, x, rho, mass, -1, ANY_SECTOR, solids, prm)[0]
 
 
 @wp.kernel

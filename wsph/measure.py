@@ -186,6 +186,7 @@ class Measurements:
         self.gauge_z = np.arange(zlo, zhi + dz, dz)
         pts = [(g.x, z) for g in self.scene.gauges for z in self.gauge_z]
         self.gauge_points = wp.array(np.array(pts, dtype=np.float32).reshape(-1, 2), dtype=wp.vec2, device=self.device)
+        self.gauge_body = wp.zeros(len(pts), dtype=wp.int32, device=self.device)  # gauges stand still
 
     # -- sampling ------------------------------------------------------------------------
     def _launch_sampling(self, ring: SampleRing) -> None:
@@ -204,8 +205,8 @@ class Measurements:
                       outputs=[ring.patch_sum, ring.patch_count])
         if self.gauge_names:
             wp.launch(km.shepard_sum, dim=len(self.gauge_z) * len(self.gauge_names), device=self.device,
-                      inputs=[sol.cells.cells, s.x, s.rho, s.mass, self.gauge_points, solids.solids, sol.prm,
-                              ring.due, ring.row],
+                      inputs=[sol.cells.cells, s.x, s.rho, s.mass, self.gauge_points, self.gauge_body, solids.solids,
+                              sol.prm, ring.due, ring.row],
                       outputs=[ring.gauge])
         if self.overtopping_names:
             wp.launch(km.line_crossings, dim=sol.n, device=self.device,

@@ -15,6 +15,7 @@ import warp as wp
 
 from .ghosts import ghost_blocks, full_node_weights
 from .kernels import absorption as kabs
+from .kernels import measure as kmeasure
 from .kernels import bodies as kbodies
 from .kernels import ghosts as kg
 from .kernels import interpolation as kinterp
@@ -174,14 +175,16 @@ class SolidSet:
         dev = self.device
         r = self.absorbers
         z = r[0]["z"]
+        pts = np.array([(x["x"], zk) for x in r for zk in z], dtype=np.float32)  # at rest; they move with the paddle
         self.absorb = dict(
             motion=wp.array(np.array([motion_bodies.index(x["body"]) for x in r], dtype=np.int32), dtype=wp.int32,
                             device=dev),
-            body=wp.array(np.array([x["body"] for x in r], dtype=np.int32), dtype=wp.int32, device=dev),
-            x=wp.array(np.array([x["x"] for x in r], dtype=np.float32), dtype=float, device=dev),
+            points=wp.array(pts, dtype=wp.vec2, device=dev),
+            point_body=wp.array(np.repeat([x["body"] for x in r], len(z)).astype(np.int32), dtype=wp.int32, device=dev),
             gain=wp.array(np.array([x["gain"] for x in r], dtype=np.float32), dtype=float, device=dev),
             z=wp.array(np.asarray(z, dtype=np.float32), dtype=float, device=dev), z_swl=float(r[0]["z_swl"]),
-            sums=wp.zeros((self.n_absorbers, len(z)), dtype=float, device=dev),
+            sums=wp.zeros(len(pts), dtype=float, device=dev),
+            due=wp.ones(1, dtype=wp.int32, device=dev), row=wp.zeros(1, dtype=wp.int32, device=dev),  # every step
             eta_measured=wp.zeros(self.n_absorbers, dtype=float, device=dev))
 
     def measure_paddles(self, cells, state, prm, time):
@@ -189,8 +192,9 @@ class SolidSet:
         if not getattr(self, "n_absorbers", 0):
             return
         ab, m = self.absorb, self.motion
-        wp.launch(kabs.face_shepard_sums, dim=(self.n_absorbers, ab["z"].shape[0]), device=self.device,
-                  inputs=[cells, state.x, state.rho, state.mass, ab["body"], ab["x"], ab["z"], self.solids, prm],
+        wp.launch(kmeasure.shepard_sum, dim=ab["points"].shape[0], device=self.device,
+                  inputs=[cells, state.x, state.rho, state.mass, ab["points"], ab["point_body"], self.solids, prm,
+                          ab["due"], ab["row"]],
                   outputs=[ab["sums"]])
         wp.launch(kabs.paddle_correction, dim=self.n_absorbers, device=self.device,
                   inputs=[ab["sums"], ab["z"], ab["z_swl"], ab["gain"], ab["motion"], time, m["first"], m["count"],

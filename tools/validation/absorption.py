@@ -42,14 +42,31 @@ def group_velocity(T, h):
     return 0.5 * (2 * math.pi / T / k) * (1 + 2 * k * h / math.sinh(2 * k * h))
 
 
+def flume_record(script, gauges, t_end, device=None, **params):
+    """Run ``scenes/<script>`` with gauges at x = ``gauges`` [m] to ``t_end`` (no VTK, USD or
+    figures); returns (scene, simulation, wall seconds, t, [eta at each gauge]), the depth ``h``
+    a parameter of the scene."""
+    import wsph
+    from tools import REPO
+    from wsph.simulation import Simulation
+
+    h = params["h"]
+    sc = wsph.load_scene(os.path.join(REPO, "scenes", script), t_end=round(t_end, 6), output_every=round(t_end / 4, 6),
+                         gauges_in_depths=",".join(f"{x / h:.9g}" for x in gauges), **params)
+    sc.set_output(vtk=False, usd=False, figures=0)
+    sim = Simulation(sc, device=device)
+    wall = time.time()
+    sim.run()
+    wall = time.time() - wall
+    g = sim.probes()["gauges"]
+    return sc, sim, wall, g["t"], [g[n] for n in g if n != "t"]
+
+
 def reflection_case(T, h, H, dx=0.01, periods=20, strength=None, zone_wavelengths=1.0, device=None):
     """Run one flume and separate incident and reflected waves; returns the result dict."""
     import warp as wp
 
-    import wsph
-    from tools import REPO
     from wsph import waves
-    from wsph.simulation import Simulation
 
     lam = waves.wavelength(T, h)
     zone = zone_wavelengths * lam
@@ -59,22 +76,13 @@ def reflection_case(T, h, H, dx=0.01, periods=20, strength=None, zone_wavelength
     ramp = 2.0
     t0 = (ramp + 1.0) * T + (2.0 * L - gauges[0]) / cg  # the zone's reflection is back at the gauges
     t_end = t0 + periods * T
-    sc = wsph.load_scene(os.path.join(REPO, "scenes", "wave_flume.py"), h=h, T=T, H=H, L=L, dx=dx,
-                         second_order=False, ramp_periods=ramp, t_end=round(t_end, 6),
-                         gauges_in_depths=",".join(f"{x / h:.9g}" for x in gauges), probe_every=T / 40,
-                         output_every=round(t_end / 4, 6), damping_length=zone,
-                         **({} if strength is None else {"damping_strength": strength}))
-    sc.set_output(vtk=False, usd=False, figures=0)
-    sim = Simulation(sc, device=device)
-    wall = time.time()
-    sim.run()
-    wall = time.time() - wall
-    g = sim.probes()["gauges"]
-    t = g["t"]
+    sc, sim, wall, t, etas = flume_record("wave_flume.py", gauges, t_end, device, h=h, T=T, H=H, L=L, dx=dx,
+                                          second_order=False, ramp_periods=ramp, probe_every=T / 40,
+                                          damping_length=zone,
+                                          **({} if strength is None else {"damping_strength": strength}))
     sel = t >= t_end - periods * T - 1e-6 * T
-    names = [n for n in g if n != "t"]
-    xs = [sc.gauges[k].x for k in range(len(names))]
-    r = waves.incident_reflected(t[sel], [g[n][sel] for n in names], xs, h, band=(0.5 / T, 1.5 / T))
+    xs = [gg.x for gg in sc.gauges]
+    r = waves.incident_reflected(t[sel], [e[sel] for e in etas], xs, h, band=(0.5 / T, 1.5 / T))
     d = sim.fluid()
     return {"case": "absorption", "T": T, "h": h, "H_target": H, "dx": dx, "L": L, "wavelength": lam,
             "zone": [sc.damping_zones[0].x0, sc.damping_zones[0].x1], "strength": sc.damping_zones[0].strength,
@@ -89,10 +97,7 @@ def active_case(T, h, H, dx=0.01, periods=20, absorbing=True, device=None):
     """A flume of three wavelengths ending in a vertical wall, the paddle absorbing or not."""
     import warp as wp
 
-    import wsph
-    from tools import REPO
     from wsph import waves
-    from wsph.simulation import Simulation
 
     lam = waves.wavelength(T, h)
     L = 3.0 * lam
@@ -101,20 +106,11 @@ def active_case(T, h, H, dx=0.01, periods=20, absorbing=True, device=None):
     ramp = 2.0
     t0 = (ramp + 1.0) * T + (4.0 * L - gauges[0]) / cg  # back at the gauges after two round trips
     t_end = t0 + periods * T
-    sc = wsph.load_scene(os.path.join(REPO, "scenes", "wave_flume.py"), h=h, T=T, H=H, L=L, dx=dx,
-                         second_order=False, ramp_periods=ramp, t_end=round(t_end, 6), absorbing=absorbing,
-                         gauges_in_depths=",".join(f"{x / h:.9g}" for x in gauges), probe_every=T / 40,
-                         output_every=round(t_end / 4, 6))
-    sc.set_output(vtk=False, usd=False, figures=0)
-    sim = Simulation(sc, device=device)
-    wall = time.time()
-    sim.run()
-    wall = time.time() - wall
-    g = sim.probes()["gauges"]
-    t = g["t"]
+    sc, sim, wall, t, etas = flume_record("wave_flume.py", gauges, t_end, device, h=h, T=T, H=H, L=L, dx=dx,
+                                          second_order=False, ramp_periods=ramp, probe_every=T / 40,
+                                          absorbing=absorbing)
     sel = t >= t_end - periods * T - 1e-6 * T
-    names = [n for n in g if n != "t"]
-    r = waves.incident_reflected(t[sel], [g[n][sel] for n in names], [gg.x for gg in sc.gauges], h,
+    r = waves.incident_reflected(t[sel], [e[sel] for e in etas], [gg.x for gg in sc.gauges], h,
                                  band=(0.5 / T, 1.5 / T))
     hi = float(2 * np.max(r["incident"]))
     return {"case": "active_absorption", "T": T, "h": h, "H_target": H, "absorbing": absorbing, "dx": dx, "L": L,

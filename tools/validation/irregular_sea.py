@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import time
 
 import numpy as np
 
@@ -32,11 +31,8 @@ TOLERANCE = 0.05
 def irregular_case(dx=0.01, n_waves=200, Hm0=HM0, Tp=TP, h=H, gamma=GAMMA, seed=0, device=None):
     import warp as wp
 
-    import wsph
-    from tools import REPO
-    from tools.validation.absorption import group_velocity
+    from tools.validation.absorption import flume_record, group_velocity
     from wsph import waves
-    from wsph.simulation import Simulation
 
     band = (BAND[0] / Tp, BAND[1] / Tp)
     repeat = n_waves * Tp
@@ -45,26 +41,17 @@ def irregular_case(dx=0.01, n_waves=200, Hm0=HM0, Tp=TP, h=H, gamma=GAMMA, seed=
     ramp = 2.0 * Tp
     t0 = ramp + gauges[-1] / group_velocity(1.0 / band[1], h) + Tp  # every component has arrived
     t_end = t0 + repeat
-    sc = wsph.load_scene(os.path.join(REPO, "scenes", "irregular_flume.py"), h=h, Hm0=Hm0, Tp=Tp, gamma=gamma,
-                         f_lo=band[0], f_hi=band[1], seed=seed, repeat=repeat, dx=dx, ramp=ramp,
-                         gauges_in_depths=",".join(f"{x / h:.9g}" for x in gauges), t_end=round(t_end, 6),
-                         output_every=round(t_end / 4, 6), probe_every=Tp / 40)
-    sc.set_output(vtk=False, usd=False, figures=0)
-    sim = Simulation(sc, device=device)
-    wall = time.time()
-    sim.run()
-    wall = time.time() - wall
-    g = sim.probes()["gauges"]
-    t = g["t"]
+    sc, sim, wall, t, etas = flume_record("irregular_flume.py", gauges, t_end, device, h=h, Hm0=Hm0, Tp=Tp,
+                                          gamma=gamma, f_lo=band[0], f_hi=band[1], seed=seed, repeat=repeat, dx=dx,
+                                          ramp=ramp, probe_every=Tp / 40)
     sel = (t >= t_end - repeat - 1e-9) & (t < t_end - 1e-9)  # one repeat period: whole periods of every component
-    names = [n for n in g if n != "t"]
-    near = g[names[0]][sel]
+    near = etas[0][sel]
     f, S = waves.variance_spectrum(t[sel], near)  # the whole repeat period: its bins are the components
     whole = waves.spectral_parameters(f, S, band=(0.5 * band[0], 1.2 * band[1]))
     fw, Sw = waves.variance_spectrum(t[sel], near, segment=min(repeat, 32 * Tp))
     welch = waves.spectral_parameters(fw, Sw, band=(0.5 * band[0], 1.2 * band[1]))
     zc = waves.wave_height_statistics(t[sel], near)
-    sep = waves.incident_reflected(t[sel], [g[n][sel] for n in names], [gg.x for gg in sc.gauges], h,
+    sep = waves.incident_reflected(t[sel], [e[sel] for e in etas], [gg.x for gg in sc.gauges], h,
                                    band=(0.5 * band[0], 1.2 * band[1]))
     err = {"Hm0": whole["Hm0"] / Hm0 - 1, "Tp": whole["Tp"] / Tp - 1, "Hm0_incident": sep["Hm0_incident"] / Hm0 - 1}
     return {"case": "irregular_sea", "Hm0_target": Hm0, "Tp_target": Tp, "h": h, "gamma": gamma, "band": list(band),
