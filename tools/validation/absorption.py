@@ -19,6 +19,12 @@ incident wave stays the paddle's own (H_incident / H -> 1: the reflection leaves
 paddle), without it the paddle reflects it again and the standing wave builds up
 (H_incident / H departs from 1; ``build_up`` = H_incident / H - 1).
 Needs only warp, numpy and wsph (the GPU machine has them).
+
+Size at dx = 0.01 m (the default): T = 1.5 s, a 6.3 m flume, 19 k particles, ~42 s simulated at
+dt ~ 0.39 ms, ~110 k steps (~35 s on an H100 at ~0.3 ms per step); T = 1.0 s, 4.1 m, 12 k
+particles, ~76 k steps (~20 s). ``--active`` runs two flumes of three wavelengths per case for
+~52 s and ~37 s simulated (~140 k and ~95 k steps each). ``--dx 0.03 --periods 10`` is a CPU-size
+check.
 """
 from __future__ import annotations
 

@@ -50,7 +50,10 @@ def irregular_case(dx=0.01, n_waves=200, Hm0=HM0, Tp=TP, h=H, gamma=GAMMA, seed=
     whole = waves.spectral_parameters(f, S, band=(0.5 * band[0], 1.2 * band[1]))
     fw, Sw = waves.variance_spectrum(t[sel], near, segment=min(repeat, 32 * Tp))
     welch = waves.spectral_parameters(fw, Sw, band=(0.5 * band[0], 1.2 * band[1]))
-    zc = waves.wave_height_statistics(t[sel], near)
+    try:
+        zc = waves.wave_height_statistics(t[sel], near)
+    except ValueError:  # a record of a few waves (a CPU-size check): no zero-crossing statistics
+        zc = {"waves": 0, "H13": float("nan"), "Hmax": float("nan")}
     sep = waves.incident_reflected(t[sel], [e[sel] for e in etas], [gg.x for gg in sc.gauges], h,
                                    band=(0.5 * band[0], 1.2 * band[1]))
     err = {"Hm0": whole["Hm0"] / Hm0 - 1, "Tp": whole["Tp"] / Tp - 1, "Hm0_incident": sep["Hm0_incident"] / Hm0 - 1}
