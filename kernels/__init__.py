@@ -17,7 +17,8 @@ interpolation  first-order MLS with Shepard fallback at a point; Shepard sums.
 ghosts         fixed ghost particles with multi-node slots: the boundary model.
 fluid          the neighbour passes (renormalisation, rates) built from those formulas.
 integrate      RK4 stage updates.
-absorption     damping zones: the velocity relaxed towards rest after each step.
+absorption     damping zones (the velocity relaxed towards rest after each step) and the absorbing
+               paddles' velocity correction.
 reduce         device-side maxima and the time step.
 measure        probes, gauges and patches at sampling times.
 checks         run-time validity; the optional keep-out step.
