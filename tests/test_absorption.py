@@ -129,3 +129,20 @@ def test_absorbing_paddle_needs_a_motion_that_knows_its_elevation():
     t = np.linspace(0, 1, 11)
     with pytest.raises(wsph.InputError, match="absorbing=True needs a motion"):
         sc.piston(0.0, 0.0, 0.4, TimeSeries(t, np.zeros_like(t)), absorbing=True)
+
+
+def test_absorbing_paddle_resumes_bitwise(tmp_path):
+    """The paddle's correction (x_c, u_c) is part of the checkpoint: a run of the hump flume stopped
+    at 0.3 s (its pulse already at the paddle) and resumed to 0.6 s ends bitwise in the state of
+    the run that went through, the paddle where it was."""
+    kw = dict(absorbing=True, dx=0.03, h=0.21, hump=0.06, L=1.5, t_end=0.6)
+    whole = Simulation(wsph.load_scene(HUMP, **kw), device="cpu")
+    whole.run()
+    part = Simulation(wsph.load_scene(HUMP, **{**kw, "t_end": 0.3}), device="cpu", out=tmp_path / "run")
+    part.run()
+    assert part.solver.save_state()["paddle_correction"][0, 1] != 0.0  # the paddle is absorbing by then
+    resumed = Simulation.resume(tmp_path / "run", t_end=0.6)
+    resumed.run()
+    a, b = whole.solver.save_state(), resumed.solver.save_state()
+    for key in ("x", "u", "rho", "paddle_correction", "time"):
+        assert np.array_equal(a[key], b[key]), key

@@ -186,12 +186,14 @@ class SolidSet:
             sums=wp.zeros(len(pts), dtype=float, device=dev),
             due=wp.ones(1, dtype=wp.int32, device=dev), row=wp.zeros(1, dtype=wp.int32, device=dev),  # every step
             eta_measured=wp.zeros(self.n_absorbers, dtype=float, device=dev))
+        self._zero_dt = wp.zeros(1, dtype=float, device=dev)
 
     def measure_paddles(self, cells, state, prm, time):
         """Absorbing paddles: the face's elevation now and the velocity correction held over the step."""
         if not getattr(self, "n_absorbers", 0):
             return
         ab, m = self.absorb, self.motion
+        self.kinematics(time, self._zero_dt, 0.0)  # the bodies at t (after a resume the offsets are not set yet)
         wp.launch(kmeasure.shepard_sum, dim=ab["points"].shape[0], device=self.device,
                   inputs=[cells, state.x, state.rho, state.mass, ab["points"], ab["point_body"], self.solids, prm,
                           ab["due"], ab["row"]],
