@@ -29,6 +29,8 @@
 #   bw_seed (the same, particles in another order: --order-seed 1) ->
 #   compare (cost comparison, 2 s) -> deck (paper resolution, resumable) -> diag (the breakwater's
 #   frames before a failure) -> validation (still tank, thin wall, dam break, flume, full size) ->
+#   absorption (damping zone's Kr), irregular (irregular sea, 200 waves), active (active absorption
+#   against a wall, with and without) ->
 #   drop (elliptical drop convergence, n = 20 40 80); impact (the dam break against a wall with
 #   Buchner's sensor, n = 80) and turned (the walls at an angle) come after dam.
 set -u
@@ -52,7 +54,7 @@ step() {  # step NAME MAX_SECONDS DONE_FILE command...
   timeout "$t" "$@" >> "$L" 2>&1; echo "rc=$? $(date +%T)" >> "$L"
   sync_out
 }
-STEPS=${STEPS:-"bench baselines breakwater bw_seed devices compare deck diag still wall dam impact turned flume drop"}
+STEPS=${STEPS:-"bench baselines breakwater bw_seed devices compare deck diag still wall dam impact turned flume absorption irregular active drop"}
 want() { case " $STEPS " in *" $1 "*) return 0;; *) return 1;; esac; }
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv >> "$L" 2>&1
 git log -1 --format='commit %h %s' >> "$L" 2>/dev/null
@@ -97,6 +99,9 @@ want dam && step dam 100 "$OUT/results_full_dam.json" python3 -m tools.validatio
 want impact && step impact 120 "$OUT/results_full_impact.json" python3 -m tools.validation.validate run --size full --device cuda --only impact --out "$OUT"
 want turned && step turned 200 "$OUT/results_full_turned.json" python3 -m tools.validation.validate run --size full --device cuda --only turned --out "$OUT"
 want flume && step flume 300 "$OUT/results_full_flume.json" python3 -m tools.validation.validate run --size full --device cuda --only flume --out "$OUT"
+want absorption && step absorption 150 "$OUT/results_full_absorption.json" python3 -m tools.validation.validate run --size full --device cuda --only absorption --out "$OUT"
+want irregular && step irregular 290 "$OUT/results_full_irregular.json" python3 -m tools.validation.validate run --size full --device cuda --only irregular --out "$OUT"
+want active && step active 300 "$OUT/active_absorption.json" python3 -m tools.validation.absorption --active --device cuda --out "$OUT/active_absorption.json"
 want drop && step drop 60 "$OUT/drop_convergence.json" python3 -m tools.validation.drop_convergence --n 20 40 80 \
   --device cuda --out "$OUT/drop_convergence.json"
 echo "== end $(date +%T), $(left) s left" >> "$L"
