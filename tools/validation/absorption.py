@@ -50,8 +50,8 @@ def group_velocity(T, h):
 
 def flume_record(script, gauges, t_end, device=None, **params):
     """Run ``scenes/<script>`` with gauges at x = ``gauges`` [m] to ``t_end`` (no VTK, USD or
-    figures); returns (scene, simulation, wall seconds, t, [eta at each gauge]), the depth ``h``
-    a parameter of the scene."""
+    figures); returns (scene, simulation, wall seconds, t, [eta at each gauge], the fluid's total
+    mass at the start [kg/m]), the depth ``h`` a parameter of the scene."""
     import wsph
     from tools import REPO
     from wsph.simulation import Simulation
@@ -61,11 +61,12 @@ def flume_record(script, gauges, t_end, device=None, **params):
                          gauges_in_depths=",".join(f"{x / h:.9g}" for x in gauges), **params)
     sc.set_output(vtk=False, usd=False, figures=0)
     sim = Simulation(sc, device=device)
+    mass0 = float(np.sum(sim.fluid()["mass"].astype(np.float64)))
     wall = time.time()
     sim.run()
     wall = time.time() - wall
     g = sim.probes()["gauges"]
-    return sc, sim, wall, g["t"], [g[n] for n in g if n != "t"]
+    return sc, sim, wall, g["t"], [g[n] for n in g if n != "t"], mass0
 
 
 def reflection_case(T, h, H, dx=0.01, periods=20, strength=None, zone_wavelengths=1.0, device=None):
@@ -82,9 +83,9 @@ def reflection_case(T, h, H, dx=0.01, periods=20, strength=None, zone_wavelength
     ramp = 2.0
     t0 = (ramp + 1.0) * T + (2.0 * L - gauges[0]) / cg  # the zone's reflection is back at the gauges
     t_end = t0 + periods * T
-    sc, sim, wall, t, etas = flume_record("wave_flume.py", gauges, t_end, device, h=h, T=T, H=H, L=L, dx=dx,
-                                          second_order=False, ramp_periods=ramp, probe_every=T / 40,
-                                          damping_length=zone,
+    sc, sim, wall, t, etas, mass0 = flume_record("wave_flume.py", gauges, t_end, device, h=h, T=T, H=H, L=L, dx=dx,
+                                                 second_order=False, ramp_periods=ramp, probe_every=T / 40,
+                                                 damping_length=zone,
                                           **({} if strength is None else {"damping_strength": strength}))
     sel = t >= t_end - periods * T - 1e-6 * T
     xs = [gg.x for gg in sc.gauges]
@@ -94,7 +95,7 @@ def reflection_case(T, h, H, dx=0.01, periods=20, strength=None, zone_wavelength
             "zone": [sc.damping_zones[0].x0, sc.damping_zones[0].x1], "strength": sc.damping_zones[0].strength,
             "gauges": xs, "periods": periods, "window": [float(t[sel][0]), float(t[sel][-1])],
             "Kr": r["Kr"], "H_incident": float(2 * np.max(r["incident"])), "H_reflected": float(2 * np.max(r["reflected"])),
-            "mass_change": float(d["mass"].astype(np.float64).sum() / sim.solver.n / (sim.numerics.rho0 * dx**2) - 1.0),
+            "mass_change": float(d["mass"].astype(np.float64).sum() / mass0 - 1.0),
             "particles": sim.solver.n, "steps": sim.solver.step_count, "wall_s": wall,
             "device": wp.get_device(sim.device).name, "passed": bool(r["Kr"] < KR_LIMIT)}
 
@@ -112,9 +113,9 @@ def active_case(T, h, H, dx=0.01, periods=20, absorbing=True, device=None):
     ramp = 2.0
     t0 = (ramp + 1.0) * T + (4.0 * L - gauges[0]) / cg  # back at the gauges after two round trips
     t_end = t0 + periods * T
-    sc, sim, wall, t, etas = flume_record("wave_flume.py", gauges, t_end, device, h=h, T=T, H=H, L=L, dx=dx,
-                                          second_order=False, ramp_periods=ramp, probe_every=T / 40,
-                                          absorbing=absorbing)
+    sc, sim, wall, t, etas, _ = flume_record("wave_flume.py", gauges, t_end, device, h=h, T=T, H=H, L=L, dx=dx,
+                                             second_order=False, ramp_periods=ramp, probe_every=T / 40,
+                                             absorbing=absorbing)
     sel = t >= t_end - periods * T - 1e-6 * T
     r = waves.incident_reflected(t[sel], [e[sel] for e in etas], [gg.x for gg in sc.gauges], h,
                                  band=(0.5 / T, 1.5 / T))

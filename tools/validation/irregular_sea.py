@@ -41,9 +41,9 @@ def irregular_case(dx=0.01, n_waves=200, Hm0=HM0, Tp=TP, h=H, gamma=GAMMA, seed=
     ramp = 2.0 * Tp
     t0 = ramp + gauges[-1] / group_velocity(1.0 / band[1], h) + Tp  # every component has arrived
     t_end = t0 + repeat
-    sc, sim, wall, t, etas = flume_record("irregular_flume.py", gauges, t_end, device, h=h, Hm0=Hm0, Tp=Tp,
-                                          gamma=gamma, f_lo=band[0], f_hi=band[1], seed=seed, repeat=repeat, dx=dx,
-                                          ramp=ramp, probe_every=Tp / 40)
+    sc, sim, wall, t, etas, _ = flume_record("irregular_flume.py", gauges, t_end, device, h=h, Hm0=Hm0, Tp=Tp,
+                                             gamma=gamma, f_lo=band[0], f_hi=band[1], seed=seed, repeat=repeat,
+                                             dx=dx, ramp=ramp, probe_every=Tp / 40)
     sel = (t >= t_end - repeat - 1e-9) & (t < t_end - 1e-9)  # one repeat period: whole periods of every component
     near = etas[0][sel]
     f, S = waves.variance_spectrum(t[sel], near)  # the whole repeat period: its bins are the components
