@@ -47,7 +47,7 @@ def test_probe_files_equal_direct_samples_between_steps(tmp_path):
         if is_probe:
             rows.append((ref.solver.t, ref.measure.sample()))
     assert ref.measure.ring is None  # the reference never sampled inside a step
-    assert sorted(files) == ["dynamic_pressure", "gauges", "loads", "patch", "pressure"]
+    assert sorted(files) == ["dynamic_pressure", "gauges", "loads", "overtopping", "patch", "pressure"]
     n = int(round(PARAMS["t_end"] / PARAMS["probe_every"] - 0.5)) + 1  # 0, 0.007, ..., 0.098
     for group, (names, t, vals) in files.items():
         assert len(t) == n == len(rows), group
