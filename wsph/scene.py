@@ -17,13 +17,15 @@ import inspect
 import math
 import os
 import re
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .absorption import DEFAULT_DAMPING_STRENGTH, ActivePaddle, DampingZone
 from .bodies import SLIP, BodySpec, ContainerSpec, Layout, check_solids, holds_site
 from .catalogue import find_scene
-from .errors import InputError
+from .errors import InputError, SceneWarning
 from .geometry import Polygon, lattice_in_box
 from .limits import time_count
 from .run_folder import PROBE_MOMENT_UNIT, PROBE_UNITS
@@ -85,6 +87,15 @@ class GaugeSpec:
 
     name: str
     x: float
+
+
+@dataclass
+class OvertoppingSpec:
+    """The volume per metre of water crossing the vertical line x [m] above z_crest [m] (positive towards +x)."""
+
+    name: str
+    x: float
+    z_crest: float
 
 
 @dataclass
@@ -158,12 +169,16 @@ class Scene:
     patches: list = field(default_factory=list)
     gauges: list = field(default_factory=list)
     loads: list = field(default_factory=list)
+    overtopping_lines: list = field(default_factory=list)
+    damping_zones: list = field(default_factory=list)
+    active_paddles: list = field(default_factory=list)
     probe_every: float | None = None
     figure_bounds: tuple | None = None  # (xmin, xmax, zmin, zmax) of the PNG figures; None: all fluid
     numerics_overrides: dict = field(default_factory=dict)
     fluids: list = field(default_factory=list)
     params: dict = field(default_factory=dict)
     source: str | None = None
+    _warned: set = field(default_factory=set, repr=False, compare=False)
 
     def __post_init__(self):
         self.dx = _finite("dx", self.dx, positive=True)
@@ -267,20 +282,41 @@ class Scene:
         """An axis-aligned rectangular body [x0, x1] x [z0, z1]."""
         return self.body(name, [(x0, z0), (x1, z0), (x1, z1), (x0, z1)], **kw)
 
-    def piston(self, x_face, z0, z1, motion, name="piston") -> "Scene":
+    def piston(self, x_face, z0, z1, motion, name="piston", absorbing=False) -> "Scene":
         """A vertical piston wavemaker whose wetted face is at x = x_face at rest (fluid on its right).
 
         It reaches R = 4 dx below z0 so the corner with the bed has a full ghost support
-        (those ghosts take their node through the corner point).
+        (those ghosts take their node through the corner point). ``absorbing``: active
+        absorption, the paddle's velocity corrected from the elevation at its face so that
+        waves coming back leave through it (``wsph.absorption.ActivePaddle``; the motion must
+        know the elevation it makes: ``PistonSine``, ``irregular_piston``).
         """
         d = self.dx
-        return self.body(name, [(x_face - 6 * d, z0 - 4 * d), (x_face, z0 - 4 * d), (x_face, z1),
-                                (x_face - 6 * d, z1)], ghosts="classical", motion=motion, wet_faces=(1,))
+        self.body(name, [(x_face - 6 * d, z0 - 4 * d), (x_face, z0 - 4 * d), (x_face, z1),
+                         (x_face - 6 * d, z1)], ghosts="classical", motion=motion, wet_faces=(1,))
+        if absorbing:
+            if getattr(motion, "target_elevation", None) is None or (
+                    getattr(motion, "eta", 0) is None):
+                raise InputError(f"piston '{name}': absorbing=True needs a motion that knows the elevation it makes "
+                                 f"(PistonSine, irregular_piston, or a TimeSeries with eta)")
+            self.active_paddles.append(ActivePaddle(str(name), float(x_face)))
+        return self
+
+    # -- wave absorption ---------------------------------------------------------------
+    def damping_zone(self, x0, x1, strength=DEFAULT_DAMPING_STRENGTH) -> "Scene":
+        """A damping zone (passive absorption, ``wsph.absorption``): over x0 -> x1 [m] the velocity
+        relaxes towards rest at a rate growing from 0 at x0 to ``strength`` [1/s] at x1 as
+        ((x - x0) / (x1 - x0))^2; no particle is removed (the mass is exact). Put it at the far
+        end of a flume, about one wavelength long (x1 at the end wall), so that the waves are
+        absorbed there rather than reflected."""
+        self.damping_zones.append(DampingZone(x0, x1, strength))
+        return self
 
     # -- measurements ----------------------------------------------------------------
     def _new_name(self, name):
         name = str(name)
-        taken = {p.name for p in self.probes} | {p.name for p in self.patches} | {g.name for g in self.gauges}
+        taken = ({p.name for p in self.probes} | {p.name for p in self.patches} | {g.name for g in self.gauges}
+                 | {o.name for o in self.overtopping_lines})
         if not name or name in taken or any(c in name for c in ',\n"') or name == "t":
             raise InputError(f"measurement name {name!r} is empty, taken or has a comma/quote")
         return name
@@ -325,6 +361,16 @@ class Scene:
     def gauge(self, name, x) -> "Scene":
         """A wave gauge: free-surface elevation above z_SWL at x [m]."""
         self.gauges.append(GaugeSpec(self._new_name(name), _finite("gauge x", x)))
+        return self
+
+    def overtopping(self, name, x, z_crest) -> "Scene":
+        """Overtopping: the volume per metre [m^3/m] of water that has crossed the vertical line
+        x [m] above z_crest [m] (a structure's crest) since t = 0, positive towards +x, recorded
+        at the probe times as probes/overtopping.csv (column ``name``); the log's last probes
+        record holds the total. Each particle is counted, with its volume m/rho, when its path
+        between two probe times crosses the line above z_crest (docs/design.md, "Wave flume")."""
+        self.overtopping_lines.append(OvertoppingSpec(self._new_name(name), _finite("overtopping x", x),
+                                                      _finite("overtopping z_crest", z_crest)))
         return self
 
     def load(self, body) -> "Scene":
@@ -426,6 +472,8 @@ class Scene:
                                                   "open_faces": sorted(int(k) for k in c.open_faces), "slip": c.slip},
             "bodies": [{"name": b.name, "vertices": b.polygon.vertices.tolist(), "ghosts": b.ghosts, "slip": b.slip,
                         "moving": b.motion is not None} for b in self.bodies],
+            "damping_zones": [z.record() for z in self.damping_zones],
+            "absorbing_paddles": [p.record() for p in self.active_paddles],
         }
 
     def outlines(self) -> list:
@@ -446,6 +494,7 @@ class Scene:
             "probes": [{"name": p.name, "x": p.x, "z": p.z, "estimate": p.estimate} for p in self.probes],
             "patches": [{"name": p.name, "box": list(p.box)} for p in self.patches],
             "gauges": [{"name": g.name, "x": g.x} for g in self.gauges],
+            "overtopping": [{"name": o.name, "x": o.x, "z_crest": o.z_crest} for o in self.overtopping_lines],
             "loads": [ld.body for ld in self.loads],
         }
 
@@ -483,12 +532,91 @@ class Scene:
             raise InputError(f"density_band must be in (0, 1), got {self.density_band}")
         if self.output.field not in ("p", "rho", "u", "w", "speed"):
             raise InputError(f"output field must be p, rho, u, w or speed, got {self.output.field!r}")
+        for message in self.wave_warnings():
+            if message not in self._warned:  # once per scene (load_scene and Simulation both validate)
+                self._warned.add(message)
+                warnings.warn(message, SceneWarning, stacklevel=3)
+
+    #: particles per wave height below which a scene is warned (``wave_warnings``)
+    MIN_PARTICLES_PER_HEIGHT = 10
+
+    def wave_warnings(self) -> list:
+        """One line per doubtful choice for the waves of each paddle (a moving body whose motion
+        knows its design wave: ``PistonSine``, ``irregular_piston``), in the still-water depth h:
+        H above Miche's or McCowan's breaking limit (``wsph.waves.miche_limit``, ``mccowan_limit``),
+        outside the range of the paddle's theory (linear, or second order with Madsen's term:
+        ``wsph.waves.wave_theory_range``), fewer than MIN_PARTICLES_PER_HEIGHT particles per H,
+        or c0 below 10 x the largest speed expected (the crest's orbital speed (H/2) w / tanh kh,
+        the paddle's largest speed, the scene's expected_speed and, for a breaking wave, its
+        celerity w/k). Each names the parameter to change. An irregular sea is judged by Hm0, Tp."""
+        from . import waves
+
+        out = []
+        x, _, _ = self.fluid_arrays()
+        h = self.water_level() - (x[:, 1].min() - 0.5 * self.dx)
+        if h <= 0 or not self.gravity:
+            return out
+        num = None
+        for b in self.bodies:
+            wave = b.motion.design_wave(h, abs(self.gravity)) if hasattr(b.motion, "design_wave") else None
+            if not wave:
+                continue
+            H, T, name = wave["H"], wave["T"], wave["what"]
+            g = abs(self.gravity)
+            change = self._setting_hint((name, "H", "Hm0", "T", "Tp"))
+            rng = waves.wave_theory_range(H, T, h, g)
+            Lw = waves.wavelength(T, h, g)
+            k = 2 * math.pi / Lw
+            miche, mccowan = waves.miche_limit(T, h, g), waves.mccowan_limit(h)
+            where = f"paddle '{b.name}'"
+            if H >= miche:
+                out.append(f"{where}: {name} = {H:.4g} m is above Miche's breaking limit 0.142 L tanh(kh) = "
+                           f"{miche:.4g} m (T = {T:g} s, h = {h:.4g} m): the waves break; lower {name} or lengthen T{change}")
+            if H >= mccowan:
+                out.append(f"{where}: {name} = {H:.4g} m is above McCowan's breaking limit 0.78 h = {mccowan:.4g} m: "
+                           f"the waves break; lower {name} or deepen h{change}")
+            if H < min(miche, mccowan):
+                if wave["second_order"] and not rng["second_order"]:
+                    out.append(f"{where}: Ursell number H L^2/h^3 = {rng['ursell']:.3g} >= {waves.URSELL_LIMIT:.3g}: "
+                               f"beyond Madsen's second-order paddle theory (Le Mehaute: cnoidal waves); lower {name} "
+                               f"or T{change}")
+                elif not wave["second_order"] and not rng["linear"]:
+                    also = (", or use the second-order paddle (PistonSine.for_wave(second_order=True))"
+                            if wave["what"] == "H" else "")
+                    out.append(f"{where}: the bound second harmonic is {rng['harmonic_ratio'] * 100:.0f} % of the first "
+                               f"(Ursell number {rng['ursell']:.3g}): outside linear paddle theory (Le Mehaute); lower "
+                               f"{name}{also}{change}")
+            if H / self.dx < self.MIN_PARTICLES_PER_HEIGHT:
+                out.append(f"{where}: {name} / dx = {H / self.dx:.3g}: fewer than {self.MIN_PARTICLES_PER_HEIGHT} particles "
+                           f"per wave height; lower dx to {H / self.MIN_PARTICLES_PER_HEIGHT:.3g} m or below"
+                           f"{self._setting_hint('dx')}")
+            w = 2 * math.pi / T
+            table = b.motion.sample(np.linspace(0.0, min(self.t_end, 50 * T), 4001))[1]
+            speeds = [0.5 * H * w / math.tanh(k * h), float(np.max(np.abs(table[:, 0]))), self.expected_speed]
+            if H >= min(miche, mccowan):
+                speeds.append(w / k)
+            u_max = max(speeds)
+            num = num or self.numerics()
+            if num.c0 < 10 * u_max:
+                out.append(f"{where}: c0 = {num.c0:.3g} m/s is below 10 x the largest speed expected, {u_max:.3g} m/s "
+                           f"(the waves' crests, the paddle, expected_speed): raise c0 to {10 * u_max:.3g} m/s "
+                           f"(scene.set_numerics(c0=...) or Scene(expected_speed=...)){self._setting_hint('c0')}")
+        return out
+
+    def _setting_hint(self, quantity) -> str:
+        """'; to change X: --set NAME=VALUE (now ...)' for a derived quantity (``remedy``) or, for a
+        tuple of names, the first that is a parameter of the scene; '' when none is."""
+        if isinstance(quantity, tuple):
+            names = [n for n in quantity if n in self.params]
+            return f" (--set {names[0]}=VALUE, now {self.params[names[0]]!r})" if names else ""
+        how = remedy(quantity, self.params) if self.params else ""
+        return f"; {how}" if how else ""
 
 
     def check_time_counts(self, t_end):
         """Refuse a span whose output or probe times would be more than ``wsph.limits.MAX_TIMES``."""
         time_count(t_end, self.output.every, "output")
-        if self.probes or self.patches or self.gauges or self.loads:
+        if self.probes or self.patches or self.gauges or self.loads or self.overtopping_lines:
             time_count(t_end, self.probe_every or self.output.every, "probe")
 
     def _validate_measurements(self):
@@ -506,6 +634,10 @@ class Scene:
         for g in self.gauges:
             if not (xmin <= g.x <= xmax):
                 raise InputError(f"gauge '{g.name}' at x = {g.x} is outside the domain {self.domain}")
+        for o in self.overtopping_lines:
+            if not (xmin < o.x < xmax and zmin <= o.z_crest < zmax):
+                raise InputError(f"overtopping line '{o.name}' at x = {o.x}, z_crest = {o.z_crest} is outside the "
+                                 f"domain {self.domain}")
         for pa in self.patches:
             if not (pa.box[0] < pa.box[1] and pa.box[2] < pa.box[3]):
                 raise InputError(f"patch '{pa.name}': need x0 < x1 and z0 < z1, got {pa.box}")

@@ -181,15 +181,17 @@ class Simulation:
         if scene.container is not None or scene.bodies:
             from .solids import build_solids
 
-            solids = build_solids(scene.container, scene.bodies, self.numerics, self.device)
+            solids = build_solids(scene.container, scene.bodies, self.numerics, self.device,
+                                  absorbers=[p.resolve(scene, self.numerics) for p in scene.active_paddles])
         self.solver = FluidSolver(self.numerics, x, u, rho, mass=rho * scene.dx**2, device=self.device,
-                                  solids=solids, use_graph=use_graph, bounds=scene.domain, ids=ids)
+                                  solids=solids, use_graph=use_graph, bounds=scene.domain, ids=ids,
+                                  damping=scene.damping_zones)
         if _resume is None:
             self._check_initial_state()
         self.t_end = scene.t_end
         from .measure import Measurements, ProbeRecorder
 
-        has_probes = scene.probes or scene.patches or scene.gauges or scene.loads
+        has_probes = scene.probes or scene.patches or scene.gauges or scene.loads or scene.overtopping_lines
         self.measure = Measurements(scene, self.numerics, self.solver) if has_probes else None
         self.recorder = ProbeRecorder()  # written on the output writer's thread during run()
         #: probe rows that wait on the device before they are copied to the host in one block
@@ -304,6 +306,8 @@ class Simulation:
                 sim.recorder.reopen(point.t)
                 sim._probe_t_last = max((h["t"][-1] for h in sim.recorder.history.values() if h["t"]), default=None)
                 sim._probe_latest = sim.recorder.latest()
+                if sim.measure is not None:
+                    sim.measure.restart_overtopping(sim.recorder.history.get("overtopping"))
         except BaseException:
             folder.unlock()
             raise
@@ -494,7 +498,7 @@ class Simulation:
 
     def probes(self) -> dict:
         """Measurement time series: {group: {"t": array, name: array}} (pressure, dynamic_pressure,
-        patch, gauges, loads)."""
+        patch, gauges, loads, overtopping)."""
         if self._writer is not None:
             self._drain()
         return self.recorder.arrays()
