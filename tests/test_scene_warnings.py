@@ -71,3 +71,6 @@ def test_cli_prints_one_warning_line(tmp_path, capsys):
     lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("wsph: warning:")]
     assert len(lines) == 2
     assert any("Miche" in ln for ln in lines) and any("particles per wave height" in ln for ln in lines)
+    # `wsph plot` rebuilds the run's scene for its outlines: the run gave the warnings, plot does not
+    assert cli.main(["plot", str(tmp_path / "run"), "--out", str(tmp_path / "figs")]) == 0
+    assert "wsph: warning:" not in capsys.readouterr().err

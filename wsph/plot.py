@@ -24,7 +24,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import InputError
+from .errors import InputError, SceneWarning
 from .output.atomic import atomic_path
 from .output.figures import FIELD_LABELS, field_values, render_particles_png
 from .output.probes_csv import read_probe_csv
@@ -206,8 +206,9 @@ def _scene(folder: RunFolder, cfg: dict):
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RunFolderWarning)  # the notes a resume gives: not news here
+            warnings.simplefilter("ignore", SceneWarning)  # the run gave them when it was built
             script, _ = folder.scene_script(cfg)
-        return _scene_from_config(cfg, script=script)
+            return _scene_from_config(cfg, script=script)
     except Exception as e:  # a scene that no longer builds must not stop the pictures
         warnings.warn(f"the run's scene could not be rebuilt ({e}): snapshots without outlines and probe markers",
                       RunFolderWarning, stacklevel=3)
