@@ -6,6 +6,7 @@ import warp as wp
 # forward-only solver kernels: no adjoint code (half the compile time)
 wp.set_module_options({"enable_backward": False})
 
+from .measure import DRY_SURFACE, surface_height
 from .motion import table_point
 
 
@@ -50,23 +51,14 @@ def paddle_correction(
     eta_measured: wp.array(dtype=float),
 ):
     """u_c = -gain (eta_m - eta_T(t)) (Schaffer & Klopman 2000, shallow water: gain = sqrt(g/h)),
-    eta_m the highest z where the Shepard sum S (``kernels.measure.shepard_sum`` at the face gauge's
-    points z_k, paddle a's in sums[a K : (a + 1) K]) crosses 1/2 (linear between the points; the
-    gauges' rule) minus z_SWL; correction[m] = (x_c, u_c) for the paddle's motion m."""
+    eta_m the surface at the face gauge (``kernels.measure.surface_height``, the wave gauges' rule,
+    over the Shepard sums at its points z_k, paddle a's in sums[a K : (a + 1) K]; its lowest point
+    when none is wet) minus z_SWL; correction[m] = (x_c, u_c) for the paddle's motion m."""
     a = wp.tid()
     nz = z.shape[0]
-    base = a * nz
-    top = int(-1)
-    for k in range(nz):
-        if sums[base + k] >= 0.5:
-            top = k
-    zs = z[0]
-    if top >= 0:
-        zs = z[top]
-        if top + 1 < nz:
-            s0 = sums[base + top]
-            s1 = sums[base + top + 1]
-            zs = z[top] + (s0 - 0.5) / (s0 - s1) * (z[top + 1] - z[top])
+    zs = surface_height(sums, a * nz, z, nz)
+    if zs == DRY_SURFACE:
+        zs = z[0]
     m = motion_of[a]
     kw = table_point(time[0], motion_first[m], motion_count[m], motion_dt[m], motion_wrap[m])
     k = int(kw[0])

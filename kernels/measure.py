@@ -101,6 +101,50 @@ def shepard_sum(
     out[row[0] * points.shape[0] + k] = shepard_weight(p, cells, x, rho, mass, -1, ANY_SECTOR, solids, prm)[0]
 
 
+#: ``surface_height`` of a column with no wet point (the host reads it as NaN: no water there)
+DRY_SURFACE = wp.constant(-1.0e30)
+
+
+@wp.func
+def surface_height(sums: wp.array(dtype=float), base: int, z: wp.array(dtype=float), nz: int) -> float:
+    """The free surface in a column of points z[0] < ... < z[nz - 1] whose Shepard sums S
+    (``shepard_sum``) are sums[base + k]: above the highest z_k with S >= 1/2, linear between z_k
+    and z_k+1 to where S crosses 1/2 (S is 1/2 on a flat surface); z_k itself when it is the top
+    point; DRY_SURFACE when no point is wet. The one rule of the wave gauges (``gauge_surfaces``)
+    and of an absorbing paddle's face gauge (``kernels.absorption.paddle_correction``)."""
+    top = int(-1)
+    for k in range(nz):
+        if sums[base + k] >= 0.5:
+            top = k
+    if top < 0:
+        return DRY_SURFACE
+    if top + 1 >= nz:
+        return z[top]
+    s0 = sums[base + top]
+    s1 = sums[base + top + 1]
+    return z[top] + (s0 - 0.5) / (s0 - s1) * (z[top + 1] - z[top])
+
+
+@wp.kernel
+def gauge_surfaces(
+    sums: wp.array(dtype=float),
+    z: wp.array(dtype=float),
+    n_gauges: int,
+    due: wp.array(dtype=wp.int32),
+    row: wp.array(dtype=wp.int32),
+    out: wp.array(dtype=float),
+):
+    """The surface z at each wave gauge g (one thread each) from its column of Shepard sums in row
+    ``row[0]`` of the gauges' ring (``shepard_sum`` over the points gauge by gauge, z_k within
+    each), by ``surface_height``; writes out[row[0] * n_gauges + g] when due[0] != 0."""
+    if due[0] == 0:
+        return
+    g = wp.tid()
+    nz = z.shape[0]
+    r = row[0]
+    out[r * n_gauges + g] = surface_height(sums, (r * n_gauges + g) * nz, z, nz)
+
+
 @wp.kernel
 def patch_sums(
     x: wp.array(dtype=wp.vec2),

@@ -5,7 +5,8 @@
   probes on a thin wall see one side. Dynamic pressure p - rho0 g max(z_SWL - z, 0).
 * patch pressure: mean pressure of the fluid particles inside a box.
 * wave gauges: free-surface elevation eta(x) - the highest z where the Shepard sum
-  sum W V_j crosses 1/2 on a vertical line, minus z_SWL.
+  sum W V_j crosses 1/2 on a vertical line, minus z_SWL (``kernels.measure.surface_height``, on
+  the device: the rule an absorbing paddle's face gauge uses too).
 * loads: force per face -(sum p ds) n from MLS points every dx along each wetted
   face (sector-aware), summed per body, and the moment about the body's centroid.
 * overtopping: the volume per metre that has crossed a vertical line above a crest since t = 0,
@@ -14,7 +15,7 @@
 Sampling inside the step (docs/design.md, "Outputs off the critical path"): ``Measurements.attach``
 puts the probe schedule and the sampling kernels into every step of the solver; at a probe time
 they write one row of a ``SampleRing`` on the device (the kernels' raw outputs: p at the points,
-the patch sums, the gauges' Shepard sums, the overtopping totals), and ``Measurements.take``
+the patch sums, the gauges' surfaces, the overtopping totals), and ``Measurements.take``
 brings the rows not yet taken to the host in one copy per ring. ``Measurements.groups`` turns raw
 rows into the groups' columns (what ``sample`` returns for one row), on the output writer's thread.
 """
@@ -52,7 +53,8 @@ def _host_rows(arr, ncol: int, start: int, count: int) -> np.ndarray:
 class SampleRing:
     """The device side of scheduled sampling: the probe times still to come, and a ring of
     ``capacity`` rows per kernel output (the sample times, p at the points, the gauges' Shepard
-    sums, the patches' sums and counts) that the sampling kernels fill at probe times.
+    sums and the surfaces found in them, the patches' sums and counts) that the sampling kernels
+    fill at probe times.
 
     ``total`` counts the rows written since the start (on the device), ``taken`` the rows the
     host has copied out (``Measurements.take``); a row is overwritten ``capacity`` samples after it
@@ -68,6 +70,7 @@ class SampleRing:
         self.t = wp.zeros(c, dtype=wp.float64, device=dev)
         self.p = wp.zeros(c * m.n_points, dtype=float, device=dev)
         self.gauge = wp.zeros(c * len(m.gauge_z) * len(m.gauge_names), dtype=float, device=dev)
+        self.gauge_surface = wp.zeros(c * len(m.gauge_names), dtype=float, device=dev)
         self.patch_sum = wp.zeros(c * len(m.patch_names), dtype=float, device=dev)
         self.patch_count = wp.zeros(c * len(m.patch_names), dtype=wp.int32, device=dev)
         self.overtopping = wp.zeros(c * len(m.overtopping_names), dtype=wp.float64, device=dev)
@@ -184,6 +187,7 @@ class Measurements:
             zlo, zhi = v[:, 1].min(), v[:, 1].max()
         dz = 0.25 * self.scene.dx
         self.gauge_z = np.arange(zlo, zhi + dz, dz)
+        self.gauge_z_device = wp.array(self.gauge_z.astype(np.float32), dtype=float, device=self.device)
         pts = [(g.x, z) for g in self.scene.gauges for z in self.gauge_z]
         self.gauge_points = wp.array(np.array(pts, dtype=np.float32).reshape(-1, 2), dtype=wp.vec2, device=self.device)
         self.gauge_body = wp.zeros(len(pts), dtype=wp.int32, device=self.device)  # gauges stand still
@@ -208,6 +212,9 @@ class Measurements:
                       inputs=[sol.cells.cells, s.x, s.rho, s.mass, self.gauge_points, self.gauge_body, solids.solids,
                               sol.prm, ring.due, ring.row],
                       outputs=[ring.gauge])
+            wp.launch(km.gauge_surfaces, dim=len(self.gauge_names), device=self.device,
+                      inputs=[ring.gauge, self.gauge_z_device, len(self.gauge_names), ring.due, ring.row],
+                      outputs=[ring.gauge_surface])
         if self.overtopping_names:
             wp.launch(km.line_crossings, dim=sol.n, device=self.device,
                       inputs=[s.x, s.ids, s.rho, s.mass, self.lines, ring.due], outputs=[self.last_x, self.crossed])
@@ -216,11 +223,10 @@ class Measurements:
 
     def _raw_rows(self, ring: SampleRing, start: int, count: int) -> dict:
         """Rows start .. start + count (< capacity, no wrap) of ``ring`` on the host."""
-        ng = len(self.gauge_z) * len(self.gauge_names)
         npatch = len(self.patch_names)
         return {"t": _host_rows(ring.t, 1, start, count)[:, 0],
                 "p": _host_rows(ring.p, self.n_points, start, count),
-                "gauge": _host_rows(ring.gauge, ng, start, count),
+                "gauge_surface": _host_rows(ring.gauge_surface, len(self.gauge_names), start, count),
                 "patch_sum": _host_rows(ring.patch_sum, npatch, start, count),
                 "patch_count": _host_rows(ring.patch_count, npatch, start, count),
                 "overtopping": _host_rows(ring.overtopping, len(self.overtopping_names), start, count)}
@@ -258,10 +264,8 @@ class Measurements:
             c, sums = raw["patch_count"], raw["patch_sum"]
             out["patch"] = (list(self.patch_names), np.where(c > 0, sums / np.maximum(c, 1), np.nan))
         if self.gauge_names:
-            ssum = raw["gauge"].reshape(m, len(self.gauge_names), -1)
-            out["gauges"] = (list(self.gauge_names),
-                             np.array([[self._surface(ssum[r, k]) - z_swl for k in range(len(self.gauge_names))]
-                                       for r in range(m)], np.float64).reshape(m, -1))
+            zs = raw["gauge_surface"].astype(np.float64).reshape(m, -1)
+            out["gauges"] = (list(self.gauge_names), np.where(zs <= 0.5 * km.DRY_SURFACE, np.nan, zs - z_swl))
         if self.overtopping_names:
             out["overtopping"] = (list(self.overtopping_names), raw["overtopping"].astype(np.float64).reshape(m, -1))
         return out
@@ -332,16 +336,6 @@ class Measurements:
         raw = {k: np.concatenate([q[k] for q in parts]) for k in parts[0]}
         r.taken = total
         return raw
-
-    def _surface(self, s):
-        wet = np.flatnonzero(s >= 0.5)
-        if len(wet) == 0:
-            return np.nan
-        k = wet[-1]
-        if k + 1 >= len(s):
-            return float(self.gauge_z[k])
-        z0, z1, s0, s1 = self.gauge_z[k], self.gauge_z[k + 1], s[k], s[k + 1]
-        return float(z0 + (s0 - 0.5) / (s0 - s1) * (z1 - z0))
 
     def _loads(self, p):
         out = {}
