@@ -33,6 +33,7 @@ import threading
 import warnings
 
 from .errors import InputError, OutputError, RunError, Stopped
+from .run_folder import PROBE_GROUPS
 from .scene import parse_sets
 
 
@@ -280,7 +281,7 @@ def _parser(argv=None):
                                      "as PNG figures (into DIR/figures)")
     pl.add_argument("folder", help="the run folder (written by `wsph run`)")
     pl.add_argument("--groups", default=None, metavar="G,G",
-                    help="probe groups to draw: pressure, dynamic_pressure, patch, gauges, loads "
+                    help=f"probe groups to draw: {', '.join(PROBE_GROUPS)} "
                          "(default: every group the run recorded)")
     pl.add_argument("--times", default=None, metavar="T,T",
                     help="snapshot times [s] (the nearest frame of each; default: up to 4 frames spread "
