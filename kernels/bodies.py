@@ -234,7 +234,9 @@ def container_side(x: wp.vec2, solids: Solids):
     the container's polygon (crossing-number test over its faces), distance is that to the
     nearest face [m], wall that face's ``edge_wall`` (1 a wall, 0 an open face). No container:
     (False, 1e30, 0). Outside with a wall nearest is a particle through a wall; outside with an
-    open face nearest, one that left the flume through it (``kernels.checks.validity_check``)."""
+    open face nearest, one that left the flume through it (``kernels.checks.validity_check``).
+    Where a wall and an open face are equally near (x beyond their shared corner: spray thrown over
+    the wall's top, far above it), the open face is the nearest."""
     crossings = int(0)
     best = float(1.0e30)
     wall = int(0)
@@ -248,8 +250,14 @@ def container_side(x: wp.vec2, solids: Solids):
         ab = b - a
         t = wp.clamp(wp.dot(x - a, ab) / wp.dot(ab, ab), 0.0, 1.0)
         dist = wp.length(x - (a + t * ab))
-        if dist < best:
+        # a tie (within float32 rounding) is the corner a wall shares with an open face: x is
+        # beyond the wall's top, it went over it, and the open face is the one it crossed
+        tie = 1.0e-6 * (1.0 + dist)
+        if dist < best - tie:
             best = dist
             wall = solids.edge_wall[k]
+        elif dist <= best + tie and solids.edge_wall[k] == 0:
+            best = wp.min(best, dist)
+            wall = 0
     outside = solids.edge_a.shape[0] > 0 and crossings % 2 == 0
     return outside, best, wall

@@ -272,6 +272,15 @@ def update_ghosts(search: str):
         tw = wp.tile_sum(wp.tile(pw, preserve_type=True))
         tc = wp.tile_sum(wp.tile(pc))
         tr = wp.tile_min(wp.tile(pr))
+        lo = part.lo
+        hi = part.hi
+        # the range of (p, u, w) over all lanes' neighbours (max as -min(-x))
+        tlp = wp.tile_min(wp.tile(lo[0]))
+        tlu = wp.tile_min(wp.tile(lo[1]))
+        tlw = wp.tile_min(wp.tile(lo[2]))
+        thp = wp.tile_min(wp.tile(-hi[0]))
+        thu = wp.tile_min(wp.tile(-hi[1]))
+        thw = wp.tile_min(wp.tile(-hi[2]))
         sums = MlsSums()
         sums.a = ta[0]
         sums.bp = tp[0]
@@ -279,6 +288,8 @@ def update_ghosts(search: str):
         sums.bw = tw[0]
         sums.count = tc[0]
         sums.r2_min = tr[0]
+        sums.lo = wp.vec3(tlp[0], tlu[0], tlw[0])
+        sums.hi = wp.vec3(-thp[0], -thu[0], -thw[0])
         f0 = foot[0]
         f1 = foot[1]
         tf0 = wp.tile_sum(wp.tile(f0))

@@ -24,6 +24,9 @@ from .smoothing import kernel_w
 #: otherwise the Shepard value is used (``mls_solve``)
 MLS_MIN_NEIGHBOURS = wp.constant(6)
 MLS_MIN_DET_RATIO = wp.constant(1.0e-3)
+#: and its value of p, u and w no farther outside the neighbours' values than this times their
+#: range (``in_data_range``)
+MLS_RANGE_SLACK = wp.constant(1.0)
 
 #: interpolation modes written per point (diagnostics: MLS fallback counts)
 MODE_MLS = wp.constant(0)
@@ -110,7 +113,8 @@ def shepard_weight(search: str):
 @wp.struct
 class MlsSums:
     """Moment sums of the first-order MLS at a point (``mls_sums``): A = sum W b b^T V_j and
-    sum W b f_j V_j for f = p, u, w, the neighbour count and the nearest squared distance."""
+    sum W b f_j V_j for f = p, u, w, the neighbour count, the nearest squared distance, and the
+    smallest and largest (p, u, w) of the neighbours (``mls_solve``'s range test)."""
 
     a: wp.mat33
     bp: wp.vec3
@@ -118,6 +122,8 @@ class MlsSums:
     bw: wp.vec3
     count: int
     r2_min: float
+    lo: wp.vec3
+    hi: wp.vec3
 
 
 @wp.struct
@@ -142,6 +148,8 @@ def empty_mls_sums() -> MlsSums:
     out.bw = wp.vec3(0.0)
     out.count = 0
     out.r2_min = 1.0e30
+    out.lo = wp.vec3(1.0e30)
+    out.hi = wp.vec3(-1.0e30)
     return out
 
 
@@ -158,6 +166,9 @@ def add_mls_terms(acc: MlsSums, j: int, d: wp.vec2, r2: float, c: SectorFluid) -
         out.bu = acc.bu + b * (wv * c.u[j][0])
         out.bw = acc.bw + b * (wv * c.u[j][1])
         out.count = acc.count + 1
+        f = wp.vec3(pj, c.u[j][0], c.u[j][1])
+        out.lo = wp.vec3(wp.min(acc.lo[0], f[0]), wp.min(acc.lo[1], f[1]), wp.min(acc.lo[2], f[2]))
+        out.hi = wp.vec3(wp.max(acc.hi[0], f[0]), wp.max(acc.hi[1], f[1]), wp.max(acc.hi[2], f[2]))
         out.r2_min = wp.min(acc.r2_min, r2)
     return out
 
@@ -193,6 +204,14 @@ def mls_sums(search: str):
 
 
 @wp.func
+def in_data_range(v: float, lo: float, hi: float) -> bool:
+    """v no farther outside [lo, hi] than MLS_RANGE_SLACK times the range's width (plus 1e-4 of
+    the values' size, for a field that is uniform to rounding)."""
+    slack = MLS_RANGE_SLACK * (hi - lo) + 1.0e-4 * wp.max(wp.abs(lo), wp.abs(hi)) + 1.0e-12
+    return v >= lo - slack and v <= hi + slack
+
+
+@wp.func
 def mls_solve(sums: MlsSums, min_neighbours: int, min_det_ratio: float) -> Interpolated:
     """First-order MLS of p and u from the moment sums (Marrone et al. 2011, sec. 3).
 
@@ -200,7 +219,10 @@ def mls_solve(sums: MlsSums, min_neighbours: int, min_det_ratio: float) -> Inter
     coefficients A^-1 sum W b f_j V_j give the value and the gradient. Where A is
     ill-conditioned (det A / (A00 A11 A22) < min_det_ratio) or fewer than
     min_neighbours fluid particles are found, Shepard (zeroth order) is used; with
-    none at all the point is dry (p = 0, u = 0).
+    none at all the point is dry (p = 0, u = 0). Shepard too where the MLS value of p, u or w
+    lies outside the neighbours' own values by more than MLS_RANGE_SLACK times their range
+    (``in_data_range``): a fit to a one-sided cloud of a few particles then extrapolates, not
+    interpolates (docs/design.md, "Ghosts": values at every stage).
     """
     a = sums.a
     out = Interpolated()
@@ -214,14 +236,20 @@ def mls_solve(sums: MlsSums, min_neighbours: int, min_det_ratio: float) -> Inter
         return out
     scale = a[0, 0] * a[1, 1] * a[2, 2]
     det = wp.determinant(a)
+    fitted = False
     if sums.count >= min_neighbours and scale > 0.0 and det > min_det_ratio * scale:
         inv = wp.inverse(a)
         cp = inv * sums.bp
-        out.p = cp[0]
-        out.grad_p = wp.vec2(cp[1], cp[2])
-        out.u = wp.vec2((inv * sums.bu)[0], (inv * sums.bw)[0])
-        out.mode = MODE_MLS
-    else:
+        un = (inv * sums.bu)[0]
+        wn = (inv * sums.bw)[0]
+        if (in_data_range(cp[0], sums.lo[0], sums.hi[0]) and in_data_range(un, sums.lo[1], sums.hi[1])
+                and in_data_range(wn, sums.lo[2], sums.hi[2])):
+            out.p = cp[0]
+            out.grad_p = wp.vec2(cp[1], cp[2])
+            out.u = wp.vec2(un, wn)
+            out.mode = MODE_MLS
+            fitted = True
+    if not fitted:
         out.p = sums.bp[0] / a[0, 0]
         out.u = wp.vec2(sums.bu[0] / a[0, 0], sums.bw[0] / a[0, 0])
         out.mode = MODE_SHEPARD

@@ -121,6 +121,21 @@ def test_outside_the_domain_by_a_wall_still_stops_the_run(where, why):
     assert sim.solver.retired_count == 0
 
 
+def test_spray_over_the_top_of_a_wall_is_retired_not_a_leak():
+    """A particle thrown high over the right wall (x = 0.4 m, its top at z = 0.4 m, open above)
+    and now beyond it, outside the domain: its nearest points on the container are the corner the
+    wall shares with the open top, at the same distance from both faces. It went over the wall,
+    not through it: retired, the run going on (the deck's spray, 15 m above the flume, stopped a
+    run as "through a container wall" when the wall came first in the faces' order)."""
+    sim = Simulation(_flume(block=False, escape_limit=0.1), device="cpu")  # one particle is 0.3 % of the water
+    s = sim.solver.save_state()
+    s["x"][np.argmin(np.abs(s["x"][:, 0] - 0.2) + np.abs(s["x"][:, 1] - 0.005))] = (0.7, 0.9)
+    sim.solver.load_state(s)
+    with pytest.warns(RunWarning, match="left the flume through an open face"):
+        sim.run(t_end=0.01)
+    assert sim.solver.retired_count == 1
+
+
 def _lattice_with_a_retired_particle(retired):
     """A 30 x 20 lattice (dx = 0.01 m) with a density ripple and a shear, and (``retired``) one
     more particle of mass 0 in its middle, between lattice sites, last in id order."""

@@ -148,7 +148,7 @@ def test_junction_bed_ghosts_under_a_wall_take_the_corner_images():
         assert slots[1] == pytest.approx(2 * np.array([0.52, 0.0]) - p)
 
 
-@pytest.mark.parametrize("angle", [30.0, -60.0])
+@pytest.mark.parametrize("angle", [30.0, -60.0, 45.0, -45.0])
 def test_junction_images_fold_into_an_acute_corner(angle):
     """A plate leaning on the bed makes an acute fluid corner (60 or 30 degrees): every ghost of the
     bed and of the plate within 2.5 dx of the corner's tip that the corner's water meets has a node for
@@ -184,6 +184,39 @@ def test_junction_images_fold_into_an_acute_corner(angle):
     assert checked >= 10
     sim = Simulation(sc, device="cpu", use_graph=False)
     assert sim.solver.diagnostics()["unserved_ghost_pairs"] == 0
+
+
+@pytest.mark.parametrize("angle", [45.0, -45.0])
+def test_layout_does_not_depend_on_the_rounding_at_a_face(angle):
+    """At 45 degrees a lattice site's mirror image across the bed falls exactly on the plate's face
+    line, and its signed distance is a rounded sum of +-1e-17 m whose sign depends on how the host's
+    numpy orders it: a CPU and a GPU host built different layouts from the same scene (two junction
+    slots at the plate's foot served on one machine and missing on the other, so the corner particle
+    beside them accelerated at 33 m/s^2 instead of 1.5). Every set-up test resolves a point within
+    ON_FACE of a face one fixed way, so moving the plate by 1e-12 m either way (a thousand times
+    the rounding, a thousandth of ON_FACE) leaves the layout as it is: the same ghosts, the same
+    slots and sectors, the nodes moved by the shift only."""
+    import dataclasses
+
+    from tests.cases import leaning_plate
+    from wsph.geometry import ON_FACE
+    from wsph.ghosts import container_ghosts
+
+    sc = leaning_plate.build(angle=angle, t_end=0.01)
+    body = sc.bodies[0]
+    assert 1e-12 < 1e-3 * ON_FACE
+
+    def layout(shift):
+        b = dataclasses.replace(body, polygon=Polygon(body.polygon.vertices + np.array([shift, 0.0])))
+        lay = Layout(sc.container, [b], sc.dx, 4 * sc.dx)
+        return [container_ghosts(lay, (0.0, 0.0)), body_ghosts(lay, 0, b)]
+
+    ref = layout(0.0)
+    for shift in (-1e-12, 1e-12):
+        for a, b in zip(ref, layout(shift)):
+            assert a.ref.shape == b.ref.shape and np.array_equal(a.ref, b.ref)
+            assert np.array_equal(a.sector, b.sector) and np.array_equal(a.sector_body, b.sector_body)
+            assert np.abs(a.node - b.node).max() < 1e-11
 
 
 def test_classical_refused_on_a_thin_wall_before_any_step(tmp_path):

@@ -310,3 +310,63 @@ def test_dam_break_front_against_martin_moyce():
     assert 0.0 < shift < 0.4  # the simulated front leads: the experiment's gate took time to open
     assert np.max(np.abs(t_sim + shift - t_mm) / t_mm) < 0.05
     assert sim.particles_inside_solids() == 0
+
+
+def _mls_at_origin(pts, vals, h):
+    """wsph.kernels.interpolation.mls_solve at the origin for fluid at pts (N, 2) carrying p = vals
+    (u = w = 0), Gaussian weights, unit volumes: (p, mode)."""
+    from wsph.kernels import interpolation as ki
+
+    w = np.exp(-np.sum(pts**2, axis=1) / h**2)
+    basis = np.c_[np.ones(len(pts)), pts]
+
+    @wp.kernel
+    def solve(a: wp.mat33, bp: wp.vec3, lo: wp.vec3, hi: wp.vec3, count: int, p: wp.array(dtype=float),
+              mode: wp.array(dtype=wp.int32)):
+        s = ki.empty_mls_sums()
+        s.a = a
+        s.bp = bp
+        s.count = count
+        s.r2_min = 0.0
+        s.lo = lo
+        s.hi = hi
+        r = ki.mls_solve(s, ki.MLS_MIN_NEIGHBOURS, ki.MLS_MIN_DET_RATIO)
+        p[0] = r.p
+        mode[0] = r.mode
+
+    p, mode = wp.zeros(1, dtype=float, device="cpu"), wp.zeros(1, dtype=wp.int32, device="cpu")
+    wp.launch(solve, dim=1, device="cpu",
+              inputs=[wp.mat33(*((basis.T * w) @ basis).ravel()), wp.vec3(*((basis.T * w) @ vals)),
+                      wp.vec3(vals.min(), 0.0, 0.0), wp.vec3(vals.max(), 0.0, 0.0), len(pts), p, mode])
+    return float(p.numpy()[0]), int(mode.numpy()[0])
+
+
+def test_mls_that_extrapolates_beyond_its_data_falls_back_to_shepard():
+    """First-order MLS at a node whose fluid is a thin strip 2 h to one side, h/5 wide (a corner's few
+    particles, a film): a linear field is still reproduced exactly (the fit's value lies in the
+    data's range), but the same strip with a scatter of 15 % of its range across its width (the
+    flow's noise) tilts the fit's x-gradient and sends the node's value far out of the data:
+    at the breakwater's corner such a node read -399 kPa from neighbours between -114 kPa and
+    +2 kPa, and its ghost drew the water into the wall. Where the fit leaves the neighbours' range
+    by more than MLS_RANGE_SLACK times its width, the node takes the Shepard value, which never
+    leaves it."""
+    from wsph.kernels import interpolation as ki
+
+    h = 1.0
+    z = np.linspace(-0.6, 0.6, 9)
+    pts = np.r_[np.c_[np.full(9, 2.0), z], np.c_[np.full(9, 2.2), z]]
+    linear = 1000.0 + 3000.0 * pts[:, 1] - 800.0 * (pts[:, 0] - 2.0)
+    p, mode = _mls_at_origin(pts, linear, h)
+    assert mode == int(ki.MODE_MLS) and p == pytest.approx(1000.0 + 1600.0, rel=1e-4)
+    noisy = linear + np.where(pts[:, 0] > 2.1, 1.0, -1.0) * 0.15 * np.ptp(linear)
+    w = np.exp(-np.sum(pts**2, axis=1) / h**2)
+    basis = np.c_[np.ones(len(pts)), pts]
+    a = (basis.T * w) @ basis
+    assert np.linalg.det(a) / np.prod(np.diag(a)) > float(ki.MLS_MIN_DET_RATIO)  # well enough conditioned
+    fit = np.linalg.solve(a, (basis.T * w) @ noisy)[0]
+    span = np.ptp(noisy)
+    assert fit < noisy.min() - float(ki.MLS_RANGE_SLACK) * span or fit > noisy.max() + float(ki.MLS_RANGE_SLACK) * span
+    p, mode = _mls_at_origin(pts, noisy, h)
+    assert mode == int(ki.MODE_SHEPARD)
+    assert p == pytest.approx(np.sum(w * noisy) / np.sum(w), rel=1e-5)
+    assert noisy.min() <= p <= noisy.max()

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import InputError
-from .geometry import Polygon, common_area, lattice_in_box, line_intersection, segment_inside, wedge_image
+from .geometry import ON_FACE, Polygon, common_area, lattice_in_box, line_intersection, segment_inside, wedge_image
 from .motion import motion_pose, turns
 from .numerics import CONTACT_RANGE
 
@@ -122,19 +122,24 @@ class Layout:
         return pts
 
     def in_fluid(self, p, skip=None) -> np.ndarray:
-        """Inside the container and outside every static body (other than ``skip``)."""
+        """Inside the container and outside every static body (other than ``skip``). A point on a
+        static body's face (within ``ON_FACE``) is the body's, as its contact layer is
+        (``holds_site``): a node may lie on the face of the solid whose ghost it serves
+        (``in_sector_fluid``), never on another solid's."""
         p = np.asarray(p, dtype=np.float64).reshape(-1, 2)
         ok = self.container.polygon.contains(p) if self.container else np.ones(len(p), bool)
         for b in self.static:
             if b is not skip:
-                ok &= ~np.all(b.polygon.signed(p) < 0, axis=1)
+                ok &= ~np.all(b.polygon.signed(p) < ON_FACE, axis=1)
         return ok
 
     def in_sector_fluid(self, q, b: BodySpec, j: int) -> bool:
         """Point q is in the fluid region, outside body b and in b's sector j: where a node of a
         ghost that serves sector j's water may lie."""
         s = b.polygon.signed(q)[0]
-        return bool(self.in_fluid(q, skip=b)[0] and s.max() > 0 and int(np.argmax(s)) == j)
+        top = s.max()
+        # on face j (within ON_FACE) counts as its sector's fluid, whatever the rounding's sign
+        return bool(self.in_fluid(q, skip=b)[0] and top > -ON_FACE and s[j] >= top - ON_FACE)
 
     def body_wet_faces(self, b: BodySpec) -> np.ndarray:
         poly = b.polygon

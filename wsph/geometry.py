@@ -14,6 +14,14 @@ import numpy as np
 from .errors import InputError
 from .limits import check_lattice
 
+#: [m] a point this close to a face line is on it. The set-up's decisions (inside or outside a
+#: solid, which sector a node serves) read signed distances that are rounded sums; a point that
+#: lies on a face exactly (a lattice site's mirror image across a face at 45 degrees, say) has a
+#: signed distance of +-1e-17 m whose sign depends on how the host's numpy orders the sum, so two
+#: machines built different ghost layouts from the same scene (docs/design.md, "Ghosts": ties).
+#: Every such test resolves a point within ON_FACE of a face one fixed way.
+ON_FACE = 1e-9
+
 
 def _vertices(vertices) -> np.ndarray:
     try:
@@ -168,7 +176,7 @@ class Polygon:
         t = np.clip(np.einsum("nfk,nfk->nf", p[:, None] - a, d) / np.sum(d * d, axis=2), 0.0, 1.0)
         return np.linalg.norm(p[:, None] - (a + t[..., None] * d), axis=2)
 
-    def contains(self, p, tol=1e-9) -> np.ndarray:
+    def contains(self, p, tol=ON_FACE) -> np.ndarray:
         """Points strictly inside (ray casting; works for non-convex polygons)."""
         p = np.asarray(p, dtype=np.float64).reshape(-1, 2)
         x, z = p[:, 0:1], p[:, 1:2]

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .bodies import BodySpec, Layout, holds_site
-from .geometry import body_lattice, lattice_in_box, line_intersection, mirror_across, wedge_image
+from .geometry import ON_FACE, body_lattice, lattice_in_box, line_intersection, mirror_across, wedge_image
 from .kernels.bodies import ANY_SECTOR
 from .kernels.ghosts import EMPTY_SLOT, NODE_SLOTS
 
@@ -66,9 +66,9 @@ def container_ghosts(lay: Layout, origin) -> GhostBlock:
                          what="the container's ghost lattice")
     dseg = poly.segment_distance(pts)
     dseg[:, ~wet] = np.inf
-    keep = ~poly.contains(pts) & (dseg.min(axis=1) < R)
+    keep = ~poly.contains(pts) & (dseg.min(axis=1) < R - ON_FACE)  # fluid reaches it: within R
     for b in lay.static:
-        keep &= ~np.all(b.polygon.signed(pts) < 0, axis=1)
+        keep &= ~np.all(b.polygon.signed(pts) < ON_FACE, axis=1)
     pts, dseg = pts[keep], dseg[keep]
     k = np.argmin(dseg, axis=1)
     a, n = poly.a[k], poly.normals[k]
@@ -89,7 +89,7 @@ def container_ghosts(lay: Layout, origin) -> GhostBlock:
     sector_body = np.full(len(pts), -1, dtype=np.int32)
     for g in np.flatnonzero(~valid):
         for bi, b in enumerate(lay.bodies):
-            if b.motion is None and np.all(b.polygon.signed(nodes[g:g + 1])[0] < 0):
+            if b.motion is None and np.all(b.polygon.signed(nodes[g:g + 1])[0] < ON_FACE):
                 slots = lay.junction_slots(pts[g], poly.a[k[g]], poly.normals[k[g]], bi + 1, b)
                 if slots:
                     rows[g], sector_body[g] = slots, bi + 1
@@ -112,12 +112,13 @@ def body_ghosts(lay: Layout, bi: int, b: BodySpec, origin=(0.0, 0.0)) -> GhostBl
         pts = body_lattice(poly, dx, what=f"the ghost lattice of body '{b.name}'")
     dseg = poly.segment_distance(pts)
     dseg[:, ~wet] = np.inf
-    pts, dseg = pts[dseg.min(axis=1) < R], dseg[dseg.min(axis=1) < R]
+    near = dseg.min(axis=1) < R - ON_FACE
+    pts, dseg = pts[near], dseg[near]
     signed = poly.signed(pts)
     rows = []
     for g, p in enumerate(pts):
         if mode == "multi":
-            cand = [int(j) for j in np.flatnonzero(dseg[g] < R)]
+            cand = [int(j) for j in np.flatnonzero(dseg[g] < R - ON_FACE)]
         else:
             s = np.where(wet, signed[g], -np.inf)
             cand = [int(np.argmax(s))]
