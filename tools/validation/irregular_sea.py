@@ -76,6 +76,7 @@ def irregular_case(dx=0.01, n_waves=200, Hm0=HM0, Tp=TP, h=H, gamma=GAMMA, seed=
     err = {"Hm0": whole["Hm0"] / Hm0 - 1, "Tp": whole["Tp"] / Tp - 1, "Hm0_incident": sep["Hm0_incident"] / Hm0 - 1}
     return {"case": "irregular_sea", "Hm0_target": Hm0, "Tp_target": Tp, "h": h, "gamma": gamma, "band": list(band),
             "seed": seed, "dx": dx, "waves": n_waves, "numerics": dict(numerics or {}),
+            "alpha": float(sim.solver.numerics.alpha),
             "zero_crossing_waves": zc["waves"], "gauge_x": gauges[0],
             "Hm0": whole["Hm0"], "Tp": whole["Tp"], "Tm10": whole["Tm10"], "Tm01": whole["Tm01"], "Tm02": whole["Tm02"],
             "welch": {k: float(v) for k, v in welch.items()}, "H13": zc["H13"], "Hmax": zc["Hmax"],

@@ -359,14 +359,17 @@ def irregular_section(res):
 
     lines = ["## Irregular sea (JONSWAP piston signal; Hm0 and Tp near the paddle)", "",
              "A JONSWAP sea (gamma 3.3) from `wsph.motion.irregular_piston` (Biesel per component, seeded random "
-             "phases) in a flume with a damping zone; the gauge 2 h from the paddle over one whole repeat period of "
-             f"the sea. Criterion: Hm0 and Tp within {TOLERANCE * 100:.0f} % of the target over at least 200 waves.", "",
-             "| Hm0 target [m] | Tp target [s] | h [m] | dx | waves (zero-crossing) | particles | steps | wall [s] | Hm0 | Tp | incident Hm0 | Kr | H1/3 | Hmax | device | verdict |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "phases) in a flume with a damping zone (`scenes/irregular_flume.py`, its artificial viscosity alpha "
+             "a quarter of the paper's unless the row says otherwise); the gauge 2 h from the paddle over one whole "
+             f"repeat period of the sea. Criterion: Hm0 and Tp within {TOLERANCE * 100:.0f} % of the target over at least 200 waves.", "",
+             "| Hm0 target [m] | Tp target [s] | h [m] | dx | alpha | waves (zero-crossing) | particles | steps | wall [s] | Hm0 | Tp | incident Hm0 | Kr | H1/3 | Hmax | device | verdict |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in res:
         e = r["errors"]
         enough = r["waves"] >= 200
-        lines.append(f"| {r['Hm0_target']} | {r['Tp_target']} | {r['h']} | {r['dx']} | {r['waves']} ({r['zero_crossing_waves']}) | "
+        # the artificial viscosity the sea ran with (rows of older runs name only the options they set)
+        alpha = r.get("alpha", r.get("numerics", {}).get("alpha", "the paper's"))
+        lines.append(f"| {r['Hm0_target']} | {r['Tp_target']} | {r['h']} | {r['dx']} | {alpha} | {r['waves']} ({r['zero_crossing_waves']}) | "
                      f"{r['particles']} | {r['steps']} | {r['wall_s']:.1f} | {r['Hm0']:.4f} ({e['Hm0'] * 100:+.2f} %) | "
                      f"{r['Tp']:.3f} ({e['Tp'] * 100:+.2f} %) | {e['Hm0_incident'] * 100:+.2f} % | {r['Kr']:.3f} | "
                      f"{r['H13']:.4f} | {r['Hmax']:.4f} | {r.get('device', '')} | "
