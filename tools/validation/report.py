@@ -359,8 +359,8 @@ def irregular_section(res):
 
     lines = ["## Irregular sea (JONSWAP piston signal; Hm0 and Tp near the paddle)", "",
              "A JONSWAP sea (gamma 3.3) from `wsph.motion.irregular_piston` (Biesel per component, seeded random "
-             "phases) in a flume with a damping zone (`scenes/irregular_flume.py`, its artificial viscosity alpha "
-             "a quarter of the paper's unless the row says otherwise); the gauge 2 h from the paddle over one whole "
+             "phases) in a flume with a damping zone (`scenes/irregular_flume.py`; each row names the artificial "
+             "viscosity alpha it ran with); the gauge 2 h from the paddle over one whole "
              f"repeat period of the sea. Criterion: Hm0 and Tp within {TOLERANCE * 100:.0f} % of the target over at least 200 waves.", "",
              "| Hm0 target [m] | Tp target [s] | h [m] | dx | alpha | waves (zero-crossing) | particles | steps | wall [s] | Hm0 | Tp | incident Hm0 | Kr | H1/3 | Hmax | device | verdict |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
