@@ -138,3 +138,42 @@ def test_each_row_names_the_artificial_viscosity_of_the_run_it_came_from(tmp_pat
               if line.startswith(("| 1.0 |", "| 1.5 |", "| 2.0 |"))}
     assert alphas == {"1.0": "the paper's", "1.5": "0.004", "2.0": "0.0025"}
     assert "Numerics options of every case" not in text and "different numerics options" in text
+
+
+def test_a_beach_run_that_stops_is_a_failed_row_with_its_reason(tmp_path, monkeypatch):
+    """``validate run --only turned``: a beach whose run stops (``wsph.RunError``) is recorded with the
+    error and fails its row in the report; the other rows are still run and judged."""
+    import wsph
+    from tests.cases import leaning_plate, sloping_bed
+    from tests.cases import turned_body as tb
+    from tools.validation import validate
+
+    def quiet(*a, **kw):  # still water within 0.1 % everywhere, decaying, nothing displaced
+        return {"particles": 100, "faces": [0.001, -0.001], "probes": [0.001], "depths": [0.3], "r_cut": 0.045,
+                "rows": [(0.1, 2e-3, 0.01), (1.0, 1e-3, 0.02)], "inside": 0}
+
+    def slope(angle, t_end, shelf=None, ghost_velocity=None, **kw):
+        if shelf is not None and ghost_velocity == "mls":
+            raise wsph.RunError("run stopped at t = 0.856 s: 1 particle(s) invalid: id 2130 density outside band")
+        return quiet()
+
+    def plate(angle, t_end, **kw):
+        return {"most_inside": 0, "first_out_of_band": None, "loads": leaning_plate.hydrostatic_loads(angle)}
+
+    monkeypatch.setattr(tb, "still_water", quiet)
+    monkeypatch.setattr(sloping_bed, "still_water", slope)
+    monkeypatch.setattr(leaning_plate, "run", plate)
+    validate.main(["run", "--device", "cpu", "--size", "full", "--only", "turned", "--out", str(tmp_path)])
+    r = json.loads((tmp_path / "results_full_turned.json").read_text())["results"][0]
+    stopped = [b for b in r["beaches"] if "stopped" in b]
+    assert {b["ghost_velocity"] for b in stopped} == {"mls"}
+    assert len(stopped) == len(sloping_bed.BEACH_ANGLES) and all("id 2130" in b["stopped"] for b in stopped)
+    assert len(r["beaches"]) == len(sloping_bed.BEACH_ANGLES) * 3 and len(r["plates"]) == len(leaning_plate.ANGLES)
+    write_report(str(tmp_path), "full")
+    text = (tmp_path / "report.md").read_text()
+    rows = [line for line in text.splitlines() if line.startswith("| ") and ("| mls |" in line
+                                                                            or "| conditioned |" in line)]
+    assert len(rows) == 2 * len(sloping_bed.BEACH_ANGLES)
+    for line in rows:
+        assert line.split("|")[-2].strip() == ("FAIL" if "| mls |" in line else "PASS")
+        assert ("stopped: run stopped at t = 0.856 s" in line) == ("| mls |" in line)

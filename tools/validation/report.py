@@ -318,6 +318,10 @@ def turned_section(r):
                   "largest displacement | kinetic energy t/10 -> end [J/m] | inside | wall [s] | verdict |",
                   "|---|---|---|---|---|---|---|---|---|---|"]
         for b in r["beaches"]:
+            if "stopped" in b:  # the run stopped before its end: its reason in the probes' column
+                lines.append(f"| {b['angle']:g} | {b['ghost_velocity']} | | stopped: {b['stopped']} | | | | | "
+                             f"{b['wall_s']:.1f} | {_verdict(False)} |")
+                continue
             lines.append(f"| {b['angle']:g} | {b['ghost_velocity']} | {b['particles']} | "
                          f"{min(b['probes']) * 100:+.2f} to {max(b['probes']) * 100:+.2f} % | {b['head_dx']:.3f} dx | "
                          f"{b['max_displacement_dx']:.2f} dx (R = {b['r_cut_dx']:g} dx) | "

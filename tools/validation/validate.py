@@ -282,8 +282,15 @@ def turned_walls(device):
     for angle in sloping_bed.BEACH_ANGLES:  # the same slopes (and 1:10) up through the surface: a shoreline on the wall
         for velocity in GHOST_VELOCITIES:
             t0 = time.time()
-            r = sloping_bed.still_water(angle, tb.FULL_SPAN, shelf=sloping_bed.BEACH_SHELF, device=device,
-                                        ghost_velocity=velocity)
+            try:
+                r = sloping_bed.still_water(angle, tb.FULL_SPAN, shelf=sloping_bed.BEACH_SHELF, device=device,
+                                            ghost_velocity=velocity)
+            except wsph.RunError as e:  # a run that stops is this row's failure, with its reason
+                beaches.append({"angle": angle, "ghost_velocity": velocity, "dx": sloping_bed.DX,
+                                "t_end": tb.FULL_SPAN, "stopped": str(e), "holds": False,
+                                "wall_s": time.time() - t0})
+                print(f"beach {angle:g} {velocity}: stopped: {e}", flush=True)
+                continue
             holds, head = sloping_bed.beach_verdict(r)
             beaches.append({"angle": angle, "ghost_velocity": velocity, "dx": sloping_bed.DX, "t_end": tb.FULL_SPAN,
                             "particles": r["particles"], "probes": [float(e) for e in r["probes"]],
