@@ -302,3 +302,16 @@ def test_running_mean_keeps_the_length_of_a_series_shorter_than_its_window():
         lo, hi = max(0, i - 6), min(13, i + 7)  # np.convolve 'same' centres a 13-sample window
         assert m[i] == pytest.approx(v[lo:hi][ok[lo:hi]].mean())
     np.testing.assert_allclose(running_mean(v, 3)[5:8], [5.0, 6.0, 7.0])
+
+
+def test_a_runs_report_draws_its_figures_beside_the_run_unless_told(tmp_path):
+    """``paper_cases report`` without ``--figures`` draws into DATA/figures, never the repository's
+    published docs/figures; a folder given is used as given."""
+    from tools.validation import paper_cases
+
+    data = tmp_path / "breakwater"
+    assert paper_cases.figures_folder(str(data)) == str(data / "figures")
+    assert paper_cases.figures_folder(str(data), str(tmp_path / "pub")) == str(tmp_path / "pub")
+    assert not paper_cases.figures_folder(str(data)).startswith(os.path.join(paper_cases.REPO, "docs"))
+    assert paper_cases._within(str(data / "figures" / "a.png"), str(data))
+    assert not paper_cases._within(str(tmp_path / "pub" / "a.png"), str(data))

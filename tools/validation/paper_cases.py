@@ -82,7 +82,7 @@ far the water reaches along the deck over its top and under it (``deck_water_ext
 run's and their range, the paper's Fig. 5 description as lengths.
 
 ``report`` (matplotlib Agg, no pyplot; PNGs reduced to 256 colours, 10-110 kB) writes into
-``--figures`` and ``DATA/report.md`` (also printed: the key numbers as a markdown table):
+``--figures`` (default ``DATA/figures``) and ``DATA/report.md`` (also printed: the key numbers as a markdown table):
 
 * deck_fig5_t<t>.png       Fig. 5: particles coloured by u, velocity arrows, one file per instant
 * deck_fig6_rear_pressure.png   Fig. 6: rear-deck patch pressure over the window, peak annotated
@@ -1083,17 +1083,29 @@ def report_breakwater(data, figs, summary, pr, dpi):
     return files, rows
 
 
+def _within(path, folder) -> bool:
+    """Whether ``path`` lies inside ``folder``."""
+    return os.path.commonpath([os.path.abspath(path), os.path.abspath(folder)]) == os.path.abspath(folder)
+
+
+def figures_folder(data, figures=None) -> str:
+    """Where ``report`` draws a run's figures: ``figures`` if given, else ``DATA/figures``, beside
+    the run (so a report of a new run never overwrites the published ones in docs/figures)."""
+    return os.path.abspath(figures) if figures else os.path.join(os.path.abspath(data), "figures")
+
+
 def cmd_report(args) -> int:
     data = os.path.abspath(args.data)
     with open(os.path.join(data, "summary.json")) as f:
         summary = json.load(f)
     if summary["case"] != args.case:
         raise wsph.InputError(f"{data} holds a {summary['case']} run, not {args.case}")
-    os.makedirs(args.figures, exist_ok=True)
+    figures = figures_folder(data, args.figures)
+    os.makedirs(figures, exist_ok=True)
     pr = _probes(data)
     print(f"figures of {data}:", file=sys.stderr)
     fn = report_deck if args.case == "deck" else report_breakwater
-    files, rows = fn(data, args.figures, summary, pr, args.dpi)
+    files, rows = fn(data, figures, summary, pr, args.dpi)
     head = [("device", f"{summary.get('device_name')} ({summary.get('device')}, warp {summary.get('warp')})"),
             ("particles, dx", f"{summary['particles']}, {summary['dx'] * 1e3:.4g} mm (c0 = {summary['c0']:.3g} m/s)"),
             ("simulated, steps, wall", f"{summary.get('t', 0):.3f} s, {summary.get('steps')}, "
@@ -1102,7 +1114,7 @@ def cmd_report(args) -> int:
     sets = " ".join(f"--set {k}={v}" for k, v in summary.get("sets", {}).items()) or "(scene defaults)"
     md = [f"# {summary['case']}: {os.path.basename(summary['scene'])} {sets}", "", "| quantity | value |", "|---|---|"]
     md += [f"| {k} | {v} |" for k, v in head + rows + _inside_rows(data, summary)]
-    md += ["", "Figures:", ""] + [f"* `{p}`" for p in files]
+    md += ["", "Figures:", ""] + [f"* `{os.path.relpath(p, data) if _within(p, data) else p}`" for p in files]
     if summary["snapshots"]:
         md += ["", "Snapshots: " + ", ".join(
             f"t = {s['t']:.3f} s ({s['particles']} particles{', ' + s['role'] if s.get('role') else ''})"
@@ -1260,7 +1272,9 @@ def _parser():
     q = sub.add_parser("report", help="figures and key numbers (matplotlib)")
     q.add_argument("--case", choices=sorted(SCENES), required=True)
     q.add_argument("--data", required=True, help="the --out folder of run")
-    q.add_argument("--figures", default=os.path.join(REPO, "docs", "figures"))
+    q.add_argument("--figures", default=None,
+                   help="folder of the figures (default DATA/figures: a run's report never overwrites the "
+                        "published figures in docs/figures unless told to)")
     q.add_argument("--dpi", type=int, default=110)
     b = sub.add_parser("branch", help="copy a run at its newest checkpoint with its particles in another order")
     b.add_argument("source", help="the --out folder of run")
