@@ -172,6 +172,27 @@ def test_still_tank_hydrostatic(diffusion):
     assert np.abs(eta).max() < 0.25 * dx  # the free surface stays at H
 
 
+def test_shallow_still_water_four_particles_deep_stays_at_rest():
+    """Water H = 4 dx deep (every particle within R of the bed, of the surface or of both) over
+    20 sqrt(H/g), through the validation's still tank at ``depth``: the bottom probe within
+    rho0 g dx/4 of rho0 g H (the head of a surface displaced by a quarter particle, the beaches'
+    criterion: here the probe's support reaches the surface, and the deep tank's 1 % would be
+    0.04 dx of head; measured -1.27 %, 0.05 dx) and every particle within dx/10 of its rest place,
+    as in the deep tank. Longer runs
+    rearrange (docs/known-issues.md, "Still tank": longer and shallower tanks go sooner); no water
+    lies 2R below the surface, so that figure is None."""
+    from tools.validation import validate
+
+    dx = 0.015
+    H = 4 * dx
+    r = validate.still_tank("cpu", "full", "hybrid", dx=dx, length=0.3, depth=H, gated=False,
+                            history_every=round(20 * math.sqrt(H / G), 3))
+    assert r["rho0gH"] == pytest.approx(1000 * G * H)
+    assert abs(r["p_bottom_error"]) * H < 0.25 * dx
+    assert r["max_abs_dz_over_dx"] < 0.1 and r["max_abs_dx_over_dx"] < 0.1
+    assert r["max_abs_dz_below_2R_over_dx"] is None and r["inside_solids"] == 0
+
+
 def test_ghosts_above_the_free_surface_are_dry_at_rest():
     """A ghost mirrors the fluid at its node: the side-wall ghosts whose nodes are above the still
     water get weight 0 (no mirrored water), every other ghost (bed, corners, walls below the

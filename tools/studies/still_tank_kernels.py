@@ -2,7 +2,7 @@
 
     python -m tools.studies.still_tank_kernels [--dx 0.005] [--device cuda] [--t-end 3.5]
         [--variants 0@3,3@3,1@3.2] [--diffusion hybrid] [--length 0.5] [--set alpha=0.05]
-        [--every 0.25] [--out results.json]
+        [--depth 0.3] [--every 0.25] [--out results.json]
 
 A variant ``n@r`` is ``Numerics(kernel_tail_order=n, kernel_radius_over_h=r)``: W and its
 first n derivatives vanish at R = r h. Each runs ``tools.validation.validate.still_tank`` (the
@@ -40,6 +40,7 @@ def main(argv=None):
     p.add_argument("--diffusion", default="hybrid")
     p.add_argument("--every", type=float, default=None)
     p.add_argument("--length", type=float, default=0.5, help="tank length L [m]")
+    p.add_argument("--depth", type=float, default=0.3, help="water depth H [m] (a multiple of dx)")
     p.add_argument("--set", action="append", default=[], metavar="NAME=VALUE", help="a Numerics override (float)")
     p.add_argument("--out", default=None)
     a = p.parse_args(argv)
@@ -49,7 +50,8 @@ def main(argv=None):
         n, r = v.split("@")
         num = dict(sets, kernel_tail_order=int(n), kernel_radius_over_h=float(r))
         res.append(validate.still_tank(a.device, "full", a.diffusion, dx=a.dx, gated=False, t_end=a.t_end,
-                                       history_every=a.every or a.t_end, length=a.length, numerics=num))
+                                       history_every=a.every or a.t_end, length=a.length, numerics=num,
+                                       depth=a.depth))
         r_ = res[-1]
         if a.every:
             for t, dz, speed, row, col in r_["history"]:

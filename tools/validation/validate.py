@@ -68,14 +68,14 @@ def case_scene(script, numerics, **params):
 
 # -- still tank ------------------------------------------------------------------------------
 def still_tank(device, size, diffusion, dx=None, gated=True, history_every=0.25, t_end=None, length=0.5,
-               numerics=None):
-    """The still tank (L = ``length``, H = 0.3 m) over 20 sqrt(H/g) unless ``t_end``; ``numerics``:
+               numerics=None, depth=0.3):
+    """The still tank (L = ``length``, H = ``depth``, 0.3 m) over 20 sqrt(H/g) unless ``t_end``; ``numerics``:
     Numerics overrides. ``history`` holds (t, max |z - z0| / dx, max speed, its row from the bed,
     its column from the nearer side wall) every ``history_every`` seconds."""
     dx = dx or SIZES[size]["tank_dx"]
-    H, g, L = 0.3, 9.81, length
+    H, g, L = depth, 9.81, length
     t_end = t_end or round(20 * math.sqrt(H / g), 3)
-    sc = case_scene("still_tank.py", numerics, dx=dx, L=L, diffusion=diffusion, t_end=t_end)
+    sc = case_scene("still_tank.py", numerics, dx=dx, L=L, H=H, diffusion=diffusion, t_end=t_end)
     sim = Simulation(sc, device=device)
     d0 = sim.fluid()
     x0, z0 = d0["x"].copy(), d0["z"].copy()
@@ -109,7 +109,8 @@ def still_tank(device, size, diffusion, dx=None, gated=True, history_every=0.25,
         "max_abs_dx_over_dx": float(np.abs(d["x"] - x0).max() / dx),
         "max_abs_dz_interior_over_dx": float(np.abs(dz[interior]).max() / dx),
         "max_abs_row_drift_over_dx": float(np.max(np.abs(row_means))),
-        "max_abs_dz_below_2R_over_dx": float(np.abs(dz[deep]).max() / dx),
+        # None in a tank shallower than 2R (8 dx): no water that deep
+        "max_abs_dz_below_2R_over_dx": float(np.abs(dz[deep]).max() / dx) if deep.any() else None,
         "mean_dz_over_dx": float(dz.mean() / dx),
         "inside_solids": sim.particles_inside_solids(),
     }
