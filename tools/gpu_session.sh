@@ -7,14 +7,15 @@
 # $OUT is skipped).
 #
 # On the device machine (no network, no install; run from the repository root):
-# * warp arrives as two tarball parts (a call carries at most 64 MiB, the tree included), made
-#   from the venv's site-packages (about 100 MB with xz; gzip's 145 MB would need three parts):
+# * warp arrives as tarball parts (a call carries at most 64 MiB, the tree included: about 40 MB
+#   of it is the tree, so the ~100 MB xz archive goes as five parts of about 20 MB), made from the
+#   venv's site-packages:
 #     mkdir -p .devwarp && tar cf - -C .venv/lib/python3.11/site-packages --exclude=warp/tests \
 #       --exclude=warp/examples --exclude=__pycache__ warp warp_lang-1.19.0.dist-info | xz -T0 \
-#       | split -d -b 50M - .devwarp/warp.txz.part
-#   call 1 carries .devwarp/warp.txz.part00 and keeps it (`cp .devwarp/warp.txz.part00 /tmp/`);
-#   call 2 carries part01 and unpacks both (`mkdir -p /tmp/site && cat /tmp/warp.txz.part00
-#   .devwarp/warp.txz.part01 | tar xJf - -C /tmp/site`); later calls on the warm machine find it;
+#       > .devwarp/w.txz && split -d -n 5 .devwarp/w.txz .devwarp/w.part && rm .devwarp/w.txz
+#   calls 1-4 each carry one part and keep it (`mkdir -p /tmp/dw && cp .devwarp/w.part0K /tmp/dw/`);
+#   call 5 carries the last and unpacks them all (`mkdir -p /tmp/site && cat /tmp/dw/w.part0?
+#   .devwarp/w.part04 | xz -dc -T8 | tar -x -C /tmp/site`); later calls on the warm machine find it;
 # * every call then: `export PYTHONPATH=/tmp/site:$PWD` (warp, and this repository as the package
 #   root: the tools run as `python3 -m tools.<group>.<name>`), and
 #       RESULTS=$OUT OUT=/tmp/gpu [STEPS="bench breakwater ..."] [PAPER_SETS="--set keep_out=true"] \
