@@ -153,3 +153,22 @@ def test_leaning_plate_carries_the_hydrostatic_loads(angle):
     for face, (fx, fz) in leaning_plate.hydrostatic_loads(angle).items():
         assert res["loads"][face][0] == pytest.approx(fx, rel=0.03)
         assert res["loads"][face][1] == pytest.approx(fz, rel=0.03)
+
+
+def test_a_beachs_water_is_banded_by_its_still_water_depth():
+    """``tools.studies.sloping_bed.depth_band_energies``: each particle in the band of the still
+    water's depth over the bed at its x (flat bed, slope, shelf), the bands' energies summing to
+    the whole kinetic energy."""
+    from tools.studies.sloping_bed import DEPTH_BANDS, depth_band_energies
+
+    angle, shelf, dx = 5.7106, sloping_bed.BEACH_SHELF, sloping_bed.DX
+    x = np.array([0.1, sloping_bed.X_TOE + 1.0, sloping_bed.X_TOE + 2.65, sloping_bed.X_TOE + 2.95])
+    depth = (sloping_bed.H - np.array([0.0, 0.1, 0.265, 0.295])) / dx  # tan = 0.1: 20, 13.3, 2.33, 0.33 dx
+    assert np.allclose((sloping_bed.H - sloping_bed.bed_height(x, angle, shelf)) / dx, depth, atol=1e-3)
+    d = {"x": x, "u": np.array([0.0, 0.1, 0.2, 0.3]), "w": np.array([0.0, 0.0, 0.1, 0.0]), "mass": np.full(4, 0.225)}
+    bands = depth_band_energies(d, angle, shelf)
+    assert [b for b, _, _, _ in bands] == list(DEPTH_BANDS)
+    assert [n for _, n, _, _ in bands] == [1, 1, 0, 2]  # 0.33 dx: the film; 2.33 dx: the next band; 13.3, 20: deep
+    ke = 0.5 * 0.225 * (d["u"] ** 2 + d["w"] ** 2)
+    assert sum(e for _, _, e, _ in bands) == pytest.approx(ke.sum())
+    assert bands[0][2] == pytest.approx(ke[3]) and bands[3][2] == pytest.approx(ke[0] + ke[1])

@@ -74,20 +74,28 @@ def build(angle=26.565, t_end=0.5, shelf=0.15, **numerics):
     return sc, names
 
 
-def still_water(angle, t_end, shelf=0.15, samples=10, device="cpu", **numerics):
+def bed_height(x, angle, shelf=0.15):
+    """The bed's height [m] under x [m]: flat to the toe, the slope, then the shelf."""
+    return np.clip((np.asarray(x) - X_TOE) * math.tan(math.radians(angle)), 0.0, shelf)
+
+
+def still_water(angle, t_end, shelf=0.15, samples=10, device="cpu", states=False, **numerics):
     """Run still water over the slope: {"rows": [(t [s], kinetic energy [J/m], largest displacement
     since t = 0 [dx])] at ``samples`` even times up to t_end, "faces": [the slope's probes' mean of
     (mean pressure over the second half) / (rho0 g (H - z)) - 1], "probes": each probe's,
     "depths": each probe's H - z [m], "r_cut": the run's kernel radius R [m], "worst":
     (x, z) at t = 0 [m] and displacement [dx] of the particle that moved most, "inside": particles
-    inside a solid at the end, "particles"}."""
+    inside a solid at the end, "particles"}; with ``states`` also "states": [(t, the fluid's
+    arrays (``Simulation.fluid``))] at the same times."""
     sc, names = build(angle, t_end, shelf, **numerics)
     sim = wsph.Simulation(sc, device=device)
     d0 = sim.fluid()
-    rows, worst = [], None
+    rows, worst, kept = [], None, []
     for t in np.linspace(t_end / samples, t_end, samples):
         sim.run(t_end=float(t))
         d = sim.fluid()
+        if states:
+            kept.append((float(t), d))
         ke = 0.5 * float(np.sum(d["mass"] * (d["u"] ** 2 + d["w"] ** 2)))
         disp = np.hypot(d["x"] - d0["x"], d["z"] - d0["z"]) / DX
         k = int(np.argmax(disp))
@@ -101,4 +109,5 @@ def still_water(angle, t_end, shelf=0.15, samples=10, device="cpu", **numerics):
     return {"rows": rows, "faces": [float(np.mean(err))], "probes": err, "depths": [H - z[n] for n in names],
             "r_cut": sim.solver.numerics.r_cut,
             "worst": worst,
-            "inside": sim.particles_inside_solids(), "particles": len(d0["x"])}
+            "inside": sim.particles_inside_solids(), "particles": len(d0["x"]),
+            **({"states": kept} if states else {})}
