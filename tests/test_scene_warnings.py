@@ -118,3 +118,38 @@ def test_cli_prints_one_warning_line(tmp_path, capsys):
     # `wsph plot` rebuilds the run's scene for its outlines: the run gave the warnings, plot does not
     assert cli.main(["plot", str(tmp_path / "run"), "--out", str(tmp_path / "figs")]) == 0
     assert "wsph: warning:" not in capsys.readouterr().err
+
+
+def test_a_beach_milder_than_one_in_three_is_warned_once():
+    """``Scene.shoreline_warnings``: a wall rising through the still water under it more gently
+    than 1:3 (``Scene.MILDEST_BEACH_AT_REST``, the mildest beach whose still water holds in the
+    validation) gets one line naming the wall and its slope, whether the container's or a static
+    body's; the 1:2 and 1:3 beaches, a 1:10 slope under the water and the wave flume get none."""
+    from tests.cases import sloping_bed
+
+    def warned(sc):
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            sc.validate()
+            sc.validate()  # once per scene
+        return [str(w.message) for w in caught if issubclass(w.category, SceneWarning)]
+
+    for angle, slope in ((5.7106, "1:10"), (11.3099, "1:5")):
+        w = warned(sloping_bed.build(angle, 0.5, sloping_bed.BEACH_SHELF)[0])
+        assert len(w) == 1 and w[0].startswith("the container: the wall from (0.15, 0)") and slope in w[0]
+        assert "damping zone" in w[0]
+    for angle in (26.565, 18.435):
+        assert warned(sloping_bed.build(angle, 0.5, sloping_bed.BEACH_SHELF)[0]) == []
+    assert warned(sloping_bed.build(5.7106, 0.5, 0.075)[0]) == []  # the slope's top under 0.225 m of water
+    # a static body as the beach: a wedge on a flat tank's bed rising 1:10 through the surface
+    def wedge(rise):
+        sc = wsph.Scene(name="wedge_beach", dx=0.015, t_end=0.5, still_water=0.15)
+        sc.tank(0.0, 2.4, 0.0, 0.3)
+        sc.body("beach", [(0.3, 0.0), (2.4, 0.0), (2.4, rise)], ghosts="classical")
+        sc.fluid_block(0.0, 2.4, 0.0, 0.15)
+        return warned(sc)
+
+    w = wedge(0.21)
+    assert len(w) == 1 and w[0].startswith("body 'beach': ") and "1:10" in w[0]
+    assert wedge(0.84) == []  # 1:2.5
+    assert not any("beach" in m for m in scene_warnings(H=0.03, dx=0.005))  # its walls: vertical and the bed

@@ -621,7 +621,7 @@ class Scene:
                              f"got {limit!r}", quantity="escape_limit")
         if self.output.field not in ("p", "rho", "u", "w", "speed"):
             raise InputError(f"output field must be p, rho, u, w or speed, got {self.output.field!r}")
-        for message in self.wave_warnings():
+        for message in self.wave_warnings() + self.shoreline_warnings():
             if message not in self._warned:  # once per scene (load_scene and Simulation both validate)
                 self._warned.add(message)
                 warnings.warn(message, SceneWarning, stacklevel=3)
@@ -706,6 +706,40 @@ class Scene:
                            f"(exp(-2 nu k^2 x / c_g) at T = {T:g} s): lower alpha (scene.set_numerics(alpha=...)"
                            f"{', --set alpha=VALUE' if 'alpha' in self.params else ''}, now {num.alpha:g}) or dx"
                            f"{self._setting_hint('dx')}")
+        return out
+
+    #: the mildest beach slope (rise / run) whose still water holds at rest in the validation (1:3;
+    #: 1:5, 1:7 and 1:10 do not: docs/known-issues.md, "Walls at an angle")
+    MILDEST_BEACH_AT_REST = 1.0 / 3.0
+
+    def shoreline_warnings(self) -> list:
+        """One line per wall of the container or of a static body that rises through the still-water
+        level under the water (a beach: the water above it) more gently than MILDEST_BEACH_AT_REST:
+        its shoreline starts as a film thinner than the kernel, which settles at the start and sends
+        a small wave out to sea (docs/known-issues.md, "Walls at an angle")."""
+        out = []
+        if not self.gravity or len(self.fluid_arrays()[0]) == 0:
+            return out
+        z_swl = self.water_level()
+        walls = []
+        if self.container is not None:
+            cp = self.container.polygon
+            walls += [("the container", cp, -cp.normals[k], k) for k in range(cp.n_faces)
+                      if k not in self.container.open_faces]
+        for b in self.bodies:
+            if b.motion is None:
+                walls += [(f"body '{b.name}'", b.polygon, b.polygon.normals[k], k) for k in range(b.polygon.n_faces)]
+        for what, poly, n_water, k in walls:
+            a, b_ = poly.a[k], poly.b[k]
+            run, rise = abs(b_[0] - a[0]), abs(b_[1] - a[1])
+            crosses = min(a[1], b_[1]) < z_swl < max(a[1], b_[1])
+            if crosses and n_water[1] > 0 and run > 0 and rise / run < self.MILDEST_BEACH_AT_REST:
+                out.append(f"{what}: the wall from ({a[0]:.4g}, {a[1]:.4g}) to ({b_[0]:.4g}, {b_[1]:.4g}) m meets the "
+                           f"still water at 1:{run / rise:.3g} ({math.degrees(math.atan2(rise, run)):.3g} degrees), "
+                           f"a beach milder than 1:{1 / self.MILDEST_BEACH_AT_REST:g}: its shoreline starts as a film "
+                           f"thinner than the kernel, which settles and sends a wave of a few mm out to sea "
+                           f"(docs/known-issues.md, 'Walls at an angle'); to end a flume use a damping zone or "
+                           f"active absorption, or steepen the slope")
         return out
 
     def _wave_run(self, b, x) -> tuple:
