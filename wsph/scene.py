@@ -718,7 +718,7 @@ class Scene:
         its shoreline starts as a film thinner than the kernel, which settles at the start and sends
         a small wave out to sea (docs/known-issues.md, "Walls at an angle")."""
         out = []
-        if not self.gravity or len(self.fluid_arrays()[0]) == 0:
+        if not self.gravity:
             return out
         z_swl = self.water_level()
         walls = []

@@ -75,8 +75,9 @@ def build(angle=26.565, t_end=0.5, shelf=0.15, **numerics):
 
 
 def bed_height(x, angle, shelf=0.15):
-    """The bed's height [m] under x [m]: flat to the toe, the slope, then the shelf."""
-    return np.clip((np.asarray(x) - X_TOE) * math.tan(math.radians(angle)), 0.0, shelf)
+    """The bed's height [m] under x [m]: flat to the toe, the slope (``slope_ends``), then the shelf."""
+    toe, top = slope_ends(angle, shelf)
+    return np.interp(np.asarray(x, dtype=float), [toe[0], top[0]], [toe[1], top[1]])
 
 
 def still_water(angle, t_end, shelf=0.15, samples=10, device="cpu", states=False, **numerics):

@@ -69,7 +69,7 @@ def case_scene(script, numerics, **params):
 # -- still tank ------------------------------------------------------------------------------
 def still_tank(device, size, diffusion, dx=None, gated=True, history_every=0.25, t_end=None, length=0.5,
                numerics=None, depth=0.3):
-    """The still tank (L = ``length``, H = ``depth``, 0.3 m) over 20 sqrt(H/g) unless ``t_end``; ``numerics``:
+    """The still tank (L = ``length``, water H = ``depth`` deep) over 20 sqrt(H/g) unless ``t_end``; ``numerics``:
     Numerics overrides. ``history`` holds (t, max |z - z0| / dx, max speed, its row from the bed,
     its column from the nearer side wall) every ``history_every`` seconds."""
     dx = dx or SIZES[size]["tank_dx"]
@@ -283,18 +283,16 @@ def turned_walls(device):
     for angle in sloping_bed.BEACH_ANGLES:  # the same slopes (and 1:10) up through the surface: a shoreline on the wall
         for velocity in GHOST_VELOCITIES:
             t0 = time.time()
+            row = {"angle": angle, "ghost_velocity": velocity, "dx": sloping_bed.DX, "t_end": tb.FULL_SPAN}
             try:
                 r = sloping_bed.still_water(angle, tb.FULL_SPAN, shelf=sloping_bed.BEACH_SHELF, device=device,
                                             ghost_velocity=velocity)
             except wsph.RunError as e:  # a run that stops is this row's failure, with its reason
-                beaches.append({"angle": angle, "ghost_velocity": velocity, "dx": sloping_bed.DX,
-                                "t_end": tb.FULL_SPAN, "stopped": str(e), "holds": False,
-                                "wall_s": time.time() - t0})
+                beaches.append({**row, "stopped": str(e), "holds": False, "wall_s": time.time() - t0})
                 print(f"beach {angle:g} {velocity}: stopped: {e}", flush=True)
                 continue
             holds, head = sloping_bed.beach_verdict(r)
-            beaches.append({"angle": angle, "ghost_velocity": velocity, "dx": sloping_bed.DX, "t_end": tb.FULL_SPAN,
-                            "particles": r["particles"], "probes": [float(e) for e in r["probes"]],
+            beaches.append({**row, "particles": r["particles"], "probes": [float(e) for e in r["probes"]],
                             "head_dx": head, "max_displacement_dx": max(d for _, _, d in r["rows"]),
                             "r_cut_dx": r["r_cut"] / sloping_bed.DX, "ke_first": r["rows"][0][1],
                             "ke_last": r["rows"][-1][1], "inside": r["inside"], "holds": holds,
