@@ -208,6 +208,58 @@ def write_ghost_slot(s: int, g: int, b: int, xg: wp.vec2, xn: wp.vec2, share: fl
     ghosts.mode[s] = res.mode
 
 
+#: A node slot's sums as one vector, reduced over the lanes of its block in one pass
+#: (``update_ghosts``): entries [0, SLOT_SUMMED) are added (the MLS moment matrix's upper triangle
+#: A00 A01 A02 A11 A12 A22, sum W b f V for f = p, u, w, the neighbour count, the foot's Shepard
+#: sum), the rest take their minimum (the nearest squared distance at the node, the neighbours'
+#: smallest (p, u, w) and their largest as minus the smallest of minus them, the foot's nearest
+#: squared distance). One reduction instead of one a field: each tile reduction ends with a
+#: broadcast through shared memory and two barriers, and fourteen of them were a large share of a
+#: slot's instructions (docs/design.md, "Neighbour search": one reduction a node slot). Every entry is combined across the
+#: lanes in the order its own reduction used, so the values are bitwise those of field-by-field
+#: reductions.
+SlotSums = wp.types.vector(length=25, dtype=float)
+SLOT_SUMMED = wp.constant(17)
+SLOT_FOOT_SUM = wp.constant(16)
+SLOT_FOOT_R2 = wp.constant(24)
+
+
+@wp.func
+def pack_slot_sums(m: MlsSums, foot: wp.vec2) -> SlotSums:
+    """A lane's MLS sums at the node and its (Shepard sum, nearest squared distance) at the foot as
+    one ``SlotSums`` (A is symmetric: its upper triangle; the count exact in float32 below 2^24)."""
+    return SlotSums(m.a[0, 0], m.a[0, 1], m.a[0, 2], m.a[1, 1], m.a[1, 2], m.a[2, 2],
+                    m.bp[0], m.bp[1], m.bp[2], m.bu[0], m.bu[1], m.bu[2], m.bw[0], m.bw[1], m.bw[2],
+                    float(m.count), foot[0],
+                    m.r2_min, m.lo[0], m.lo[1], m.lo[2], -m.hi[0], -m.hi[1], -m.hi[2], foot[1])
+
+
+@wp.func
+def combine_slot_sums(a: SlotSums, b: SlotSums) -> SlotSums:
+    """Two lanes' ``SlotSums`` combined: the summed entries added, the others their minimum."""
+    out = a
+    for k in range(SLOT_SUMMED):
+        out[k] = a[k] + b[k]
+    for k in range(SLOT_SUMMED, 25):
+        out[k] = wp.min(a[k], b[k])
+    return out
+
+
+@wp.func
+def unpack_mls_sums(t: SlotSums) -> MlsSums:
+    """The MLS moment sums of a reduced ``SlotSums`` (``pack_slot_sums`` inverted)."""
+    out = MlsSums()
+    out.a = wp.mat33(t[0], t[1], t[2], t[1], t[3], t[4], t[2], t[4], t[5])
+    out.bp = wp.vec3(t[6], t[7], t[8])
+    out.bu = wp.vec3(t[9], t[10], t[11])
+    out.bw = wp.vec3(t[12], t[13], t[14])
+    out.count = int(t[15])
+    out.r2_min = t[17]
+    out.lo = wp.vec3(t[18], t[19], t[20])
+    out.hi = wp.vec3(-t[21], -t[22], -t[23])
+    return out
+
+
 @functools.cache
 def update_ghosts(search: str, velocity: str = "mls"):
     """Refresh every node slot: MLS at the node, then the ghost's values (docs/design.md, "Ghosts").
@@ -227,8 +279,8 @@ def update_ghosts(search: str, velocity: str = "mls"):
     G_g = mirror(G_n - G_h) + G_h with the hydrostatic gradient G_h = rho_n (g - a)/c0^2.
 
     Launched tiled: one block of ``lanes`` threads per slot in use (``active_slots``), the
-    lanes share the node's and the foot's neighbour loops and the block sums their parts
-    (``wp.tile_sum``); lane 0 writes. A thread per slot left the GPU nearly idle: a few
+    lanes share the node's and the foot's neighbour loops and the block combines their parts in
+    one reduction (``SlotSums``); lane 0 writes. A thread per slot left the GPU nearly idle: a few
     thousand threads each running two loops of ~100 candidates (0.55 ms per step on an H100
     whatever the particle count). On the CPU lanes = 1. The fluid is found by ``search`` (one of
     NEIGHBOUR_SEARCHES).
@@ -265,42 +317,11 @@ def update_ghosts(search: str, velocity: str = "mls"):
         if share > 0.0:
             part = node_sums(xn, nb, x, u, rho, mass, sb, sector, solids, prm, lane, lanes)
             foot = foot_sums(0.5 * (xg + xn), nb, x, rho, mass, sb, sector, solids, prm, lane, lanes)
-        pa = part.a
-        pp = part.bp
-        pu = part.bu
-        pw = part.bw
-        pc = part.count
-        pr = part.r2_min
-        ta = wp.tile_sum(wp.tile(pa, preserve_type=True))
-        tp = wp.tile_sum(wp.tile(pp, preserve_type=True))
-        tu = wp.tile_sum(wp.tile(pu, preserve_type=True))
-        tw = wp.tile_sum(wp.tile(pw, preserve_type=True))
-        tc = wp.tile_sum(wp.tile(pc))
-        tr = wp.tile_min(wp.tile(pr))
-        lo = part.lo
-        hi = part.hi
-        # the range of (p, u, w) over all lanes' neighbours (max as -min(-x))
-        tlp = wp.tile_min(wp.tile(lo[0]))
-        tlu = wp.tile_min(wp.tile(lo[1]))
-        tlw = wp.tile_min(wp.tile(lo[2]))
-        thp = wp.tile_min(wp.tile(-hi[0]))
-        thu = wp.tile_min(wp.tile(-hi[1]))
-        thw = wp.tile_min(wp.tile(-hi[2]))
-        sums = MlsSums()
-        sums.a = ta[0]
-        sums.bp = tp[0]
-        sums.bu = tu[0]
-        sums.bw = tw[0]
-        sums.count = tc[0]
-        sums.r2_min = tr[0]
-        sums.lo = wp.vec3(tlp[0], tlu[0], tlw[0])
-        sums.hi = wp.vec3(-thp[0], -thu[0], -thw[0])
-        f0 = foot[0]
-        f1 = foot[1]
-        tf0 = wp.tile_sum(wp.tile(f0))
-        tf1 = wp.tile_min(wp.tile(f1))
-        foot_sum = tf0[0]
-        foot_r2 = tf1[0]
+        # one block reduction of every lane's part (``combine_slot_sums``); lane 0 reads it
+        total = wp.tile_reduce(combine_slot_sums, wp.tile(pack_slot_sums(part, foot), preserve_type=True))[0]
+        sums = unpack_mls_sums(total)
+        foot_sum = total[SLOT_FOOT_SUM]
+        foot_r2 = total[SLOT_FOOT_R2]
         if lane == 0:
             res = mls_solve(sums, min_neighbours, min_det_ratio)
             if wp.static(velocity != "mls"):

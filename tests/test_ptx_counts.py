@@ -9,6 +9,8 @@ which needs no GPU): the parser on a known fragment, and the kernels' own proper
   pass the fluid's pair body holds no 64-bit index multiply (its loads are offsets of the
   candidate's address, computed once in the distance test) and no division but the viscous
   term's (V_j = m_j / rho_j is in the record).
+* A ghost node slot's lanes are combined in one block reduction (``kernels/ghosts.py::SlotSums``):
+  compiled for one warp, the refresh holds the two barriers of one reduction's broadcast.
 """
 import pytest
 import warp as wp
@@ -41,8 +43,11 @@ def test_the_parser_cuts_blocks_at_labels_and_branches():
     assert c["pair_blocks"] == [3]
 
 
-def compiled(kernel) -> str:
+def compiled(kernel, block_dim: int | None = None) -> str:
+    """The PTX of ``kernel``'s module (``block_dim``: compiled for that tiled launch's block)."""
     wp.init()
+    if block_dim is not None:
+        kernel.module.options["block_dim"] = block_dim
     try:
         import tempfile
 
@@ -82,3 +87,16 @@ def test_the_list_search_adds_its_loop_around_the_same_pair_body():
     assert len(listed["pair_blocks"]) == len(cells["pair_blocks"]) + 2
     assert sorted(set(listed["pair_blocks"])) == sorted(set(cells["pair_blocks"]))
     assert listed["exponentials"] == cells["exponentials"] + 2
+
+
+def test_a_ghost_slot_is_combined_in_one_block_reduction():
+    """The refresh for one warp a slot (``SolidSet.GHOST_LANES``): one tile reduction, whose result
+    reaches the block through shared memory between two barriers (fourteen reductions, one a
+    field, held 28)."""
+    from wsph.kernels import ghosts as kghosts
+    from wsph.solids import SolidSet
+
+    c = ptx.count(compiled(kghosts.update_ghosts("cells", "conditioned"), SolidSet.GHOST_LANES), "update_ghosts")
+    print("update_ghosts:", c["instructions"], "instructions,", c["barriers"], "barriers")
+    assert c["barriers"] == 2
+    assert c["exponentials"] == 2  # the node's and the foot's kernel W, one a pair

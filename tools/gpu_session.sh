@@ -30,6 +30,7 @@
 # Steps (STEPS picks a subset, run in this order whatever the order given):
 #   devices (tests/test_devices.py) -> bench (walls case, all sizes, CUDA, profile; BENCH_ARGS: more
 #   options) -> baseline (the same from the tree in the tarball BASELINE, at 80 k, 1.3 M and 5 M) ->
+#   fingerprint (this tree's CUDA fingerprint against BASELINE's, bitwise) ->
 #   reach (cell reaches 2, 3, 4 side by side) -> baselines (one ghost lane; one and eight rate lanes) -> neighbours (the walls case at 80 k and
 #   1.3 M with both fluid neighbour searches, cells and hashgrid, side by side; docs/design.md
 #   "Neighbour search") -> list (the walls case at 80 k, 1.3 M and 5 M with the cells and the
@@ -77,7 +78,7 @@ step() {  # step NAME MAX_SECONDS DONE_FILE command...
   timeout "$t" "$@" >> "$L" 2>&1; echo "rc=$? $(date +%T)" >> "$L"
   sync_out
 }
-STEPS=${STEPS:-"bench baseline reach baselines neighbours list breakwater bw_seed bw_list devices compare deck diag still wall dam impact sensors turned flume flap absorption irregular active outputs cfl1 mls plate trace drop"}
+STEPS=${STEPS:-"bench baseline fingerprint reach baselines neighbours list breakwater bw_seed bw_list devices compare deck diag still wall dam impact sensors turned flume flap absorption irregular active outputs cfl1 mls plate trace drop"}
 want() { case " $STEPS " in *" $1 "*) return 0;; *) return 1;; esac; }
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv >> "$L" 2>&1
 git log -1 --format='commit %h %s' >> "$L" 2>/dev/null
@@ -95,6 +96,13 @@ want baseline && [ -n "${BASELINE:-}" ] && step bench_baseline 120 "$OUT/bench_w
   mkdir -p /tmp/baseline && tar xzf $BASELINE -C /tmp/baseline && cd /tmp/baseline && PYTHONPATH=/tmp/site:/tmp/baseline \
   python3 -m tools.bench.bench --case walls --devices cuda --profile --sizes 8e4 1.3e6 5e6 --target-seconds 1 \
   --out $OUT/bench_walls_baseline.json"
+# this tree's CUDA fingerprint against the BASELINE tree's, run with its wsph and kernels (a change meant
+# to leave the numerics bitwise as they were on the GPU too; FP_ONLY: the scenes, tools.validation.fingerprint)
+want fingerprint && [ -n "${BASELINE:-}" ] && step fingerprint 240 "$OUT/fingerprint_cuda.json" sh -c "rm -rf /tmp/basepkg && \
+  mkdir -p /tmp/basepkg && tar xzf $BASELINE -C /tmp/basepkg wsph kernels && PYTHONPATH=/tmp/site:/tmp/basepkg:$PWD \
+  python3 -m tools.validation.fingerprint --device cuda --only ${FP_ONLY:-dam_break,breakwater} --out $OUT/fingerprint_cuda_baseline.json \
+  && python3 -m tools.validation.fingerprint --device cuda --only ${FP_ONLY:-dam_break,breakwater} --out $OUT/fingerprint_cuda.json \
+  --compare $OUT/fingerprint_cuda_baseline.json"
 # the cells' reach side by side (Numerics.neighbour_reach: 2 m + 1 rows of cells of side (R + skin) / m a query)
 want reach && step bench_reach 200 "$OUT/bench_walls_reach.json" python3 -m tools.bench.bench --case walls --devices cuda \
   --profile --sizes 8e4 1.3e6 5e6 --reach 2 3 4 --target-seconds 1 --out "$OUT/bench_walls_reach.json"

@@ -7,7 +7,8 @@ compiles the step's neighbour kernels for one CUDA architecture with ``wp.compil
 use_ptx=True)`` (Warp's NVRTC works without a driver) and counts, for each kernel's forward entry:
 
 * ``instructions``: its PTX instructions (labels, directives and comments left out);
-* ``global_loads``, ``int64_multiplies`` (``mul.lo.s64``: an array index times its stride, one per
+* ``global_loads``, ``barriers`` (``bar.sync``: a tile reduction's broadcast to the block ends
+  between two), ``int64_multiplies`` (``mul.lo.s64``: an array index times its stride, one per
   array read where the compiler cannot follow the index), ``divisions`` (``div``) and
   ``exponentials`` (``ex2``: one a pair, the kernel's exp);
 * ``pair_blocks``: the instructions of each basic block that holds an ``ex2``, the body of a pair
@@ -56,6 +57,11 @@ def kernels(diffusion: str, search: str) -> dict:
         "density_gradient": kfluid.density_gradient_pass(True, search, *tail),
         "update_ghosts": kghosts.update_ghosts(search, "conditioned"),
     }
+    # the ghost refresh is launched tiled, one warp a node slot: compiled for that block size (its
+    # block reduction's single-warp path; Warp's default of 256 threads compiles the multi-warp one)
+    from wsph.solids import SolidSet
+
+    passes["update_ghosts"].module.options["block_dim"] = SolidSet.GHOST_LANES
     if search == "list":  # the lists' build, once a step
         from wsph.kernels import neighbours as kneighbours
 
@@ -105,6 +111,7 @@ def count(ptx: str, name: str | None = None) -> dict:
         "int64_multiplies": has(r"mul\.lo\.s64"),
         "divisions": has(r"div\."),
         "exponentials": has(r"ex2\."),
+        "barriers": has(r"bar\.sync"),
         "pair_blocks": [len(b) for b in blocks if any(x.startswith("ex2.") for x in b)],
     }
 
@@ -163,11 +170,11 @@ def main(argv=None):
                 ptx = f.read().replace(b"\0", b"").decode("utf-8")
             entry = k.func.__name__
             rows[name] = {**count(ptx, entry), "ptxas": registers(ptx, os.path.dirname(path), a.arch, entry)}
-    print(f"{'kernel':<21}{'instr':>7}{'ld.global':>10}{'mul.s64':>9}{'div':>5}{'ex2':>5}{'regs':>6}  pair blocks")
+    print(f"{'kernel':<21}{'instr':>7}{'ld.global':>10}{'mul.s64':>9}{'div':>5}{'ex2':>5}{'bar':>5}{'regs':>6}  pair blocks")
     for name, r in rows.items():
         regs = (r["ptxas"] or {}).get("registers")
         print(f"{name:<21}{r['instructions']:>7}{r['global_loads']:>10}{r['int64_multiplies']:>9}{r['divisions']:>5}"
-              f"{r['exponentials']:>5}{regs if regs is not None else '-':>6}  {r['pair_blocks']}")
+              f"{r['exponentials']:>5}{r['barriers']:>5}{regs if regs is not None else '-':>6}  {r['pair_blocks']}")
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "w") as f:
         json.dump({"warp_version": wp.__version__, "arch": a.arch, "diffusion": a.diffusion, "search": a.search,

@@ -1,5 +1,5 @@
-"""A bitwise fingerprint of every scene in scenes/ at CI size on the CPU: does a change leave the
-numerics as they were?
+"""A bitwise fingerprint of every scene in scenes/ at CI size on the CPU (or on CUDA: ``--device``):
+does a change leave the numerics as they were?
 
     python -m tools.validation.fingerprint --out before.json        # on the old commit
     python -m tools.validation.fingerprint --out after.json --compare before.json
@@ -9,7 +9,9 @@ Each scene runs a short span (0.2-0.3 s, a few hundred steps) at a coarse dx thr
 API (``wsph.load_scene``, ``Simulation.run``); the record holds the particle and step counts, a
 sha256 of the final x, z, u, w, rho (id order) and one sha256 per probe column (so that a new
 gauge shows as a new column, not as a changed state), with the kinetic energy and the largest
-density deviation of the last output for reading. ``--compare`` prints, per scene, whether the
+density deviation of the last output for reading. On CUDA a fingerprint compares with one of the
+same card only (the CPU's and the GPU's float32 sums round otherwise: docs/design.md, "Devices: CPU/CUDA agreement,
+float32"). ``--compare`` prints, per scene, whether the
 state is the same bit for bit and which probe columns differ, are new or are gone; it exits 1 if
 a state or a common column differs.
 """
@@ -45,7 +47,7 @@ def _sha(a) -> str:
     return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()[:16]
 
 
-def fingerprint(name: str, scenes: str | None = None) -> dict:
+def fingerprint(name: str, scenes: str | None = None, device: str = "cpu") -> dict:
     import warp as wp
 
     import wsph
@@ -54,7 +56,7 @@ def fingerprint(name: str, scenes: str | None = None) -> dict:
     wp.config.log_level = wp.LOG_WARNING
     path, params = CASES[name]
     sim = Simulation(wsph.load_scene(os.path.join(scenes or os.path.join(tools.REPO, "scenes"), path), **params),
-                     device="cpu")
+                     device=device)
     rec = sim.run()
     d = sim.fluid()
     pr = sim.probes()
@@ -87,10 +89,11 @@ def main(argv=None) -> int:
     ap.add_argument("--compare", default=None, help="an earlier fingerprint to compare with")
     ap.add_argument("--only", default=",".join(CASES), help="comma-separated scene names")
     ap.add_argument("--scenes", default=None, help="the scenes folder (default: this checkout's)")
+    ap.add_argument("--device", default="cpu", help="cpu or cuda (compare with a fingerprint of the same device)")
     args = ap.parse_args(argv)
     out = {}
     for name in args.only.split(","):
-        out[name] = fingerprint(name, args.scenes)
+        out[name] = fingerprint(name, args.scenes, args.device)
         print(name, out[name]["particles"], "particles,", out[name]["steps"], "steps, state", out[name]["state"],
               flush=True)
     with open(args.out, "w") as f:
