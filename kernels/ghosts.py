@@ -261,7 +261,7 @@ def unpack_mls_sums(t: SlotSums) -> MlsSums:
 
 
 @functools.cache
-def update_ghosts(search: str, velocity: str = "mls"):
+def update_ghosts(search: str, velocity: str = "mls", min_blocks_per_sm: int = 0):
     """Refresh every node slot: MLS at the node, then the ghost's values (docs/design.md, "Ghosts").
 
     ``velocity`` (``Numerics.ghost_velocity``): "mls", u_n from the node's first-order fit with
@@ -284,11 +284,18 @@ def update_ghosts(search: str, velocity: str = "mls"):
     thousand threads each running two loops of ~100 candidates (0.55 ms per step on an H100
     whatever the particle count). On the CPU lanes = 1. The fluid is found by ``search`` (one of
     NEIGHBOUR_SEARCHES).
+
+    ``min_blocks_per_sm`` > 0: CUDA launch bounds of (32 threads, that many blocks an SM), which
+    cap the registers (65536 / (32 n) a thread: 64 at n = 32, where the block limit of an SM
+    is) at the price of spills (``SolidSet.GHOST_MIN_BLOCKS``; none by default: 110 registers,
+    18 blocks an SM).
     """
     node_sums = mls_sums(search, split_rows=True)  # 32 lanes a slot: the rows split among them
     foot_sums = shepard_partial(search, split_rows=True)
 
-    @wp.kernel(module="unique", enable_backward=False)
+    bounds = {"launch_bounds": (32, min_blocks_per_sm)} if min_blocks_per_sm > 0 else {}
+
+    @wp.kernel(module="unique", enable_backward=False, **bounds)
     def update_ghosts(
         active_slots: wp.array(dtype=wp.int32),
         lanes: int,

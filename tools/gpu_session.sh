@@ -31,7 +31,8 @@
 #   devices (tests/test_devices.py) -> bench (walls case, all sizes, CUDA, profile; BENCH_ARGS: more
 #   options) -> baseline (the same from the tree in the tarball BASELINE, at 80 k, 1.3 M and 5 M) ->
 #   fingerprint (this tree's CUDA fingerprint against BASELINE's, bitwise) ->
-#   reach (cell reaches 2, 3, 4 side by side) -> baselines (one ghost lane; one and eight rate lanes) -> neighbours (the walls case at 80 k and
+#   reach (cell reaches 2, 3, 4 side by side) -> baselines (one ghost lane; one and eight rate lanes) ->
+#   ghostblocks (the ghost refresh compiled for 24 and 32 blocks an SM, at 80 k and 1.3 M) -> neighbours (the walls case at 80 k and
 #   1.3 M with both fluid neighbour searches, cells and hashgrid, side by side; docs/design.md
 #   "Neighbour search") -> list (the walls case at 80 k, 1.3 M and 5 M with the cells and the
 #   particles' neighbour lists side by side) -> plate (the leaning plate's face profiles and node modes at -45 and
@@ -78,7 +79,7 @@ step() {  # step NAME MAX_SECONDS DONE_FILE command...
   timeout "$t" "$@" >> "$L" 2>&1; echo "rc=$? $(date +%T)" >> "$L"
   sync_out
 }
-STEPS=${STEPS:-"bench baseline fingerprint reach baselines neighbours list breakwater bw_seed bw_list devices compare deck diag still wall dam impact sensors turned flume flap absorption irregular active outputs cfl1 mls plate trace drop"}
+STEPS=${STEPS:-"bench baseline fingerprint reach baselines ghostblocks neighbours list breakwater bw_seed bw_list devices compare deck diag still wall dam impact sensors turned flume flap absorption irregular active outputs cfl1 mls plate trace drop"}
 want() { case " $STEPS " in *" $1 "*) return 0;; *) return 1;; esac; }
 nvidia-smi --query-gpu=name,memory.total,driver_version --format=csv >> "$L" 2>&1
 git log -1 --format='commit %h %s' >> "$L" 2>/dev/null
@@ -110,6 +111,9 @@ want baselines && [ -z "${WSPH_GHOST_LANES:-}" ] && step bench_lanes1 60 "$OUT/b
   python3 -m tools.bench.bench --case walls --devices cuda --profile --sizes 8e4 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_lanes1.json"
 want bench && step bench_rates1 60 "$OUT/bench_walls_rates1.json" env WSPH_RATE_LANES=1 \
   python3 -m tools.bench.bench --case walls --devices cuda --profile --sizes 8e4 3.2e5 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_rates1.json"
+# the ghost refresh compiled for 24 and 32 blocks an SM (fewer registers, some spilled: SolidSet.GHOST_MIN_BLOCKS)
+for nb in 24 32; do want ghostblocks && step "bench_ghostblocks$nb" 90 "$OUT/bench_walls_ghostblocks$nb.json" env WSPH_GHOST_MIN_BLOCKS=$nb \
+  python3 -m tools.bench.bench --case walls --devices cuda --profile --sizes 8e4 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_ghostblocks$nb.json"; done
 want baselines && step bench_rates8 60 "$OUT/bench_walls_rates8.json" env WSPH_RATE_LANES=8 \
   python3 -m tools.bench.bench --case walls --devices cuda --profile --sizes 2e4 8e4 3.2e5 --target-seconds 1 --out "$OUT/bench_walls_rates8.json"
 want neighbours && step bench_neighbours 120 "$OUT/bench_walls_neighbours.json" python3 -m tools.bench.bench --case walls \

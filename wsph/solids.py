@@ -40,6 +40,10 @@ class SolidSet:
     #: CUDA threads sharing one node slot's neighbour loops (one warp); WSPH_GHOST_LANES=1 gives
     #: the one-thread-per-slot launch (a fallback and a baseline for tools/bench/bench.py)
     GHOST_LANES = int(os.environ.get("WSPH_GHOST_LANES", "32"))
+    #: blocks an SM that the ghost refresh is compiled for (CUDA launch bounds; 0: none, the
+    #: compiler's 110 registers); WSPH_GHOST_MIN_BLOCKS sets it to measure fewer registers against
+    #: their spills (``kernels.ghosts.update_ghosts``)
+    GHOST_MIN_BLOCKS = int(os.environ.get("WSPH_GHOST_MIN_BLOCKS", "0"))
 
     def __init__(self, container, bodies, blocks, numerics, device, r_search, absorbers=()):
         self.device = device
@@ -263,7 +267,8 @@ class SolidSet:
             return
         self.kinematics(time, dt, c_stage)
         lanes = self.ghost_lanes
-        update = kg.update_ghosts(neighbours.search, self.numerics.ghost_velocity)
+        update = kg.update_ghosts(neighbours.search, self.numerics.ghost_velocity,
+                                  self.GHOST_MIN_BLOCKS if lanes == 32 else 0)
         wp.launch_tiled(update, dim=[self.active_slots.shape[0]], block_dim=lanes,
                         device=self.device, inputs=[self.active_slots, lanes, neighbours.fluid, state.x, state.u, state.rho, state.mass,
                                 self.ghosts, self.solids, prm, kinterp.MLS_MIN_NEIGHBOURS, kinterp.MLS_MIN_DET_RATIO])

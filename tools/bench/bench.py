@@ -383,6 +383,7 @@ def run_walls(device, n_target, args, search="cells", reach=Numerics.neighbour_r
     row.update({
         "ghost_node_slots_used": int(used.sum()), "ghost_node_slots_launched": int(sol.active_slots.shape[0]),
         "ghost_lanes_per_slot": int(sol.ghost_lanes),
+        "ghost_min_blocks_per_sm": int(sol.GHOST_MIN_BLOCKS if sol.ghost_lanes == 32 else 0),
         "rate_lanes_per_particle": int(solver.rate_lanes),
         "ghosts_by_solid": {solid_name(b): int(len(b.ref)) for b in sol.blocks},
         "body_ghost_modes": {solid_name(b): b.mode for b in sol.blocks if b.body > 0},
