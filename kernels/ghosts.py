@@ -209,29 +209,31 @@ def write_ghost_slot(s: int, g: int, b: int, xg: wp.vec2, xn: wp.vec2, share: fl
 
 
 #: A node slot's sums as one vector, reduced over the lanes of its block in one pass
-#: (``update_ghosts``): entries [0, SLOT_SUMMED) are added (the MLS moment matrix's upper triangle
+#: (``node_slot_sums``): entries [0, SLOT_SUMMED) are added (the MLS moment matrix's upper triangle
 #: A00 A01 A02 A11 A12 A22, sum W b f V for f = p, u, w, the neighbour count, the foot's Shepard
 #: sum), the rest take their minimum (the nearest squared distance at the node, the neighbours'
 #: smallest (p, u, w) and their largest as minus the smallest of minus them, the foot's nearest
-#: squared distance). One reduction instead of one a field: each tile reduction ends with a
-#: broadcast through shared memory and two barriers, and fourteen of them were a large share of a
-#: slot's instructions (docs/design.md, "Neighbour search": one reduction a node slot). Every entry is combined across the
-#: lanes in the order its own reduction used, so the values are bitwise those of field-by-field
-#: reductions.
-SlotSums = wp.types.vector(length=25, dtype=float)
+#: squared distance, and the ghost's uncovered share, the same on every lane). One reduction
+#: instead of one a field: each tile reduction ends with a broadcast through shared memory and
+#: two barriers, and fourteen of them were a large share of a slot's instructions (docs/design.md,
+#: "Neighbour search": one reduction a node slot). Every entry is combined across the lanes in the
+#: order its own reduction used, so the values are bitwise those of field-by-field reductions.
+SlotSums = wp.types.vector(length=26, dtype=float)
 SLOT_SUMMED = wp.constant(17)
 SLOT_FOOT_SUM = wp.constant(16)
 SLOT_FOOT_R2 = wp.constant(24)
+SLOT_SHARE = wp.constant(25)
 
 
 @wp.func
-def pack_slot_sums(m: MlsSums, foot: wp.vec2) -> SlotSums:
-    """A lane's MLS sums at the node and its (Shepard sum, nearest squared distance) at the foot as
-    one ``SlotSums`` (A is symmetric: its upper triangle; the count exact in float32 below 2^24)."""
+def pack_slot_sums(m: MlsSums, foot: wp.vec2, share: float) -> SlotSums:
+    """A lane's MLS sums at the node, its (Shepard sum, nearest squared distance) at the foot and
+    the ghost's uncovered share as one ``SlotSums`` (A is symmetric: its upper triangle; the count
+    exact in float32 below 2^24)."""
     return SlotSums(m.a[0, 0], m.a[0, 1], m.a[0, 2], m.a[1, 1], m.a[1, 2], m.a[2, 2],
                     m.bp[0], m.bp[1], m.bp[2], m.bu[0], m.bu[1], m.bu[2], m.bw[0], m.bw[1], m.bw[2],
                     float(m.count), foot[0],
-                    m.r2_min, m.lo[0], m.lo[1], m.lo[2], -m.hi[0], -m.hi[1], -m.hi[2], foot[1])
+                    m.r2_min, m.lo[0], m.lo[1], m.lo[2], -m.hi[0], -m.hi[1], -m.hi[2], foot[1], share)
 
 
 @wp.func
@@ -240,7 +242,7 @@ def combine_slot_sums(a: SlotSums, b: SlotSums) -> SlotSums:
     out = a
     for k in range(SLOT_SUMMED):
         out[k] = a[k] + b[k]
-    for k in range(SLOT_SUMMED, 25):
+    for k in range(SLOT_SUMMED, 26):
         out[k] = wp.min(a[k], b[k])
     return out
 
@@ -261,34 +263,24 @@ def unpack_mls_sums(t: SlotSums) -> MlsSums:
 
 
 @functools.cache
-def update_ghosts(search: str, velocity: str = "mls", min_blocks_per_sm: int = 0):
-    """Refresh every node slot: MLS at the node, then the ghost's values (docs/design.md, "Ghosts").
+def node_slot_sums(search: str, min_blocks_per_sm: int = 0):
+    """The sums of every node slot in use at this stage, the first half of a ghost refresh
+    (``update_ghosts`` the second): the MLS moment sums at the node over its sector's fluid
+    (``interpolation.mls_sums``), the Shepard sum at the foot, halfway between ghost and node
+    (``interpolation.shepard_partial``), and the ghost's share not covered by a moving body
+    (``uncovered_share``), into ``sums[k]`` for slot ``active_slots[k]`` (a ``SlotSums``); a
+    covered ghost (share 0) has no sums.
 
-    ``velocity`` (``Numerics.ghost_velocity``): "mls", u_n from the node's first-order fit with
-    p_n; "shepard", u_n the Shepard mean sum W u_j V_j / sum W V_j of the node's neighbours, p_n
-    still MLS; "conditioned", the fit's u_n where its moment matrix is well conditioned, else the
-    Shepard mean (``interpolation.node_velocity``, ``VELOCITY_MIN_DET_RATIOS``).
-
-    weight = min(uncovered share, wet share of the cell: node or foot in water, or a particle at
-    the node or touching the wall at the foot).
-
-    p_g = p_n + rho_n (g - a_wall) . (r_g - r_n), rho_g = rho0 + p_g / c0^2;
-    free slip u_g = u_n + 2 ((u_wall - u_n) . n) n; no slip u_g = 2 u_wall - u_n;
-    u_wall, a_wall: the body's rigid motion at the foot (r_g + r_n)/2, a + alpha x r - omega^2 r
-    for the acceleration (Marrone et al. 2011 with the wall's acceleration; n turned with the body);
-    G_g = mirror(G_n - G_h) + G_h with the hydrostatic gradient G_h = rho_n (g - a)/c0^2.
-
-    Launched tiled: one block of ``lanes`` threads per slot in use (``active_slots``), the
-    lanes share the node's and the foot's neighbour loops and the block combines their parts in
-    one reduction (``SlotSums``); lane 0 writes. A thread per slot left the GPU nearly idle: a few
-    thousand threads each running two loops of ~100 candidates (0.55 ms per step on an H100
-    whatever the particle count). On the CPU lanes = 1. The fluid is found by ``search`` (one of
-    NEIGHBOUR_SEARCHES).
+    Launched tiled: one block of ``lanes`` threads a slot in use; the lanes share the node's and
+    the foot's neighbour loops (the rows of cells split among them) and the block combines their
+    parts in one reduction (``combine_slot_sums``); lane 0 writes. A thread per slot left the GPU
+    nearly idle: a few thousand threads each running two loops of ~100 candidates (0.55 ms per
+    step on an H100 whatever the particle count). On the CPU lanes = 1. The fluid is found by
+    ``search`` (one of NEIGHBOUR_SEARCHES).
 
     ``min_blocks_per_sm`` > 0: CUDA launch bounds of (32 threads, that many blocks an SM), which
-    cap the registers (65536 / (32 n) a thread: 64 at n = 32, where the block limit of an SM
-    is) at the price of spills (``SolidSet.GHOST_MIN_BLOCKS``; none by default: 110 registers,
-    18 blocks an SM).
+    cap the registers (65536 / (32 n) a thread: 64 at n = 32, where the block limit of an SM is)
+    at the price of spills (``SolidSet.GHOST_MIN_BLOCKS``; none by default).
     """
     node_sums = mls_sums(search, split_rows=True)  # 32 lanes a slot: the rows split among them
     foot_sums = shepard_partial(search, split_rows=True)
@@ -296,7 +288,7 @@ def update_ghosts(search: str, velocity: str = "mls", min_blocks_per_sm: int = 0
     bounds = {"launch_bounds": (32, min_blocks_per_sm)} if min_blocks_per_sm > 0 else {}
 
     @wp.kernel(module="unique", enable_backward=False, **bounds)
-    def update_ghosts(
+    def node_slot_sums(
         active_slots: wp.array(dtype=wp.int32),
         lanes: int,
         nb: FluidNeighbours,
@@ -307,8 +299,7 @@ def update_ghosts(search: str, velocity: str = "mls", min_blocks_per_sm: int = 0
         ghosts: Ghosts,
         solids: Solids,
         prm: FluidParams,
-        min_neighbours: int,
-        min_det_ratio: float,
+        sums: wp.array(dtype=SlotSums),
     ):
         blk, lane = wp.tid()
         s = active_slots[blk]
@@ -324,16 +315,59 @@ def update_ghosts(search: str, velocity: str = "mls", min_blocks_per_sm: int = 0
         if share > 0.0:
             part = node_sums(xn, nb, x, u, rho, mass, sb, sector, solids, prm, lane, lanes)
             foot = foot_sums(0.5 * (xg + xn), nb, x, rho, mass, sb, sector, solids, prm, lane, lanes)
-        # one block reduction of every lane's part (``combine_slot_sums``); lane 0 reads it
-        total = wp.tile_reduce(combine_slot_sums, wp.tile(pack_slot_sums(part, foot), preserve_type=True))[0]
-        sums = unpack_mls_sums(total)
-        foot_sum = total[SLOT_FOOT_SUM]
-        foot_r2 = total[SLOT_FOOT_R2]
+        # one block reduction of every lane's part (``combine_slot_sums``); lane 0 writes it
+        total = wp.tile_reduce(combine_slot_sums, wp.tile(pack_slot_sums(part, foot, share), preserve_type=True))[0]
         if lane == 0:
-            res = mls_solve(sums, min_neighbours, min_det_ratio)
-            if wp.static(velocity != "mls"):
-                res.u = node_velocity(sums, res, wp.static(VELOCITY_MIN_DET_RATIOS.get(velocity, 0.0)))
-            write_ghost_slot(s, g, b, xg, xn, share, res, foot_sum, foot_r2, ghosts, solids, prm)
+            sums[blk] = total
+
+    return node_slot_sums
+
+
+@functools.cache
+def update_ghosts(velocity: str = "mls"):
+    """The ghost values of every node slot in use from its sums (``node_slot_sums``), a thread a
+    slot: MLS at the node, then the ghost's values (docs/design.md, "Ghosts"). A thread a slot, not
+    lane 0 of the sums' block: the solve and the values are serial work, which a block of 32 lanes
+    would run on one (the sums' kernel then also held the registers of both).
+
+    ``velocity`` (``Numerics.ghost_velocity``): "mls", u_n from the node's first-order fit with
+    p_n; "shepard", u_n the Shepard mean sum W u_j V_j / sum W V_j of the node's neighbours, p_n
+    still MLS; "conditioned", the fit's u_n where its moment matrix is well conditioned, else the
+    Shepard mean (``interpolation.node_velocity``, ``VELOCITY_MIN_DET_RATIOS``).
+
+    weight = min(uncovered share, wet share of the cell: node or foot in water, or a particle at
+    the node or touching the wall at the foot).
+
+    p_g = p_n + rho_n (g - a_wall) . (r_g - r_n), rho_g = rho0 + p_g / c0^2;
+    free slip u_g = u_n + 2 ((u_wall - u_n) . n) n; no slip u_g = 2 u_wall - u_n;
+    u_wall, a_wall: the body's rigid motion at the foot (r_g + r_n)/2, a + alpha x r - omega^2 r
+    for the acceleration (Marrone et al. 2011 with the wall's acceleration; n turned with the body);
+    G_g = mirror(G_n - G_h) + G_h with the hydrostatic gradient G_h = rho_n (g - a)/c0^2.
+    """
+
+    @wp.kernel(module="unique", enable_backward=False)
+    def update_ghosts(
+        active_slots: wp.array(dtype=wp.int32),
+        sums: wp.array(dtype=SlotSums),
+        ghosts: Ghosts,
+        solids: Solids,
+        prm: FluidParams,
+        min_neighbours: int,
+        min_det_ratio: float,
+    ):
+        k = wp.tid()
+        s = active_slots[k]
+        g = s // NODE_SLOTS
+        b = ghosts.body[g]
+        xg = world_point(ghosts.ref[g], b, solids)
+        xn = world_point(ghosts.node_ref[s], b, solids)
+        total = sums[k]
+        moments = unpack_mls_sums(total)
+        res = mls_solve(moments, min_neighbours, min_det_ratio)
+        if wp.static(velocity != "mls"):
+            res.u = node_velocity(moments, res, wp.static(VELOCITY_MIN_DET_RATIOS.get(velocity, 0.0)))
+        write_ghost_slot(s, g, b, xg, xn, total[SLOT_SHARE], res, total[SLOT_FOOT_SUM], total[SLOT_FOOT_R2],
+                         ghosts, solids, prm)
 
     return update_ghosts
 

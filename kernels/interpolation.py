@@ -1,7 +1,7 @@
 """Interpolation of the fluid at a point: first-order MLS with a Shepard fallback (Marrone et
 al. 2011, sec. 3), and the Shepard sum sum_j W(x - x_j) V_j.
 
-Used alike by the ghosts' nodes (``ghosts.update_ghosts``) and by the pressure probes and wave
+Used alike by the ghosts' nodes (``ghosts.node_slot_sums``) and by the pressure probes and wave
 gauges (``measure``). A sum may be restricted to the fluid of one sector of a body, so that the
 nodes and probes of a thin body see one side only (``bodies.in_sector``). The sums are made per
 neighbour search by the cached factories ``shepard_partial``, ``shepard_weight`` and ``mls_sums``

@@ -69,7 +69,7 @@ def test_quick_profile_both_cases(tmp_path):
         expected = {"neighbour_build": 5, "density_gradient": 1, "rates_first": 1, "rates_frozen": 3,
                     "rk4_update": 4, "dt_reduction": 2}
         if case == "walls":
-            expected["ghost_mls"] = 4  # one ghost refresh per RK4 stage
+            expected["ghost_mls"] = 8  # one ghost refresh per RK4 stage: the slots' sums, then the values
         for gid, calls in expected.items():
             assert groups[gid]["calls_per_step"] == pytest.approx(calls), gid
             assert groups[gid]["ms_per_step"] > 0, gid

@@ -1,5 +1,5 @@
 """A ghost node's neighbour loops shared among the lanes of one block give the values of one lane
-(kernels/ghosts.py, ``update_ghosts``; the loops in kernels/neighbours.py, ``fluid_neighbour_sum``).
+(kernels/ghosts.py, ``node_slot_sums``; the loops in kernels/neighbours.py, ``fluid_neighbour_sum``).
 
 On CUDA each node slot's MLS and foot sums run on 32 lanes (``SolidSet.GHOST_LANES``); at least as
 many lanes as rows of cells (2 reach + 1) split the rows among them, fewer take whole rows in

@@ -90,13 +90,17 @@ def test_the_list_search_adds_its_loop_around_the_same_pair_body():
 
 
 def test_a_ghost_slot_is_combined_in_one_block_reduction():
-    """The refresh for one warp a slot (``SolidSet.GHOST_LANES``): one tile reduction, whose result
-    reaches the block through shared memory between two barriers (fourteen reductions, one a
-    field, held 28)."""
+    """The node slots' sums for one warp a slot (``SolidSet.GHOST_LANES``): one tile reduction,
+    whose result reaches the block through shared memory between two barriers (fourteen
+    reductions, one a field, held 28); the ghost values from them (``update_ghosts``, a thread a
+    slot) hold no tile operation and no kernel evaluation."""
     from wsph.kernels import ghosts as kghosts
     from wsph.solids import SolidSet
 
-    c = ptx.count(compiled(kghosts.update_ghosts("cells", "conditioned"), SolidSet.GHOST_LANES), "update_ghosts")
-    print("update_ghosts:", c["instructions"], "instructions,", c["barriers"], "barriers")
+    c = ptx.count(compiled(kghosts.node_slot_sums("cells"), SolidSet.GHOST_LANES), "node_slot_sums")
+    print("node_slot_sums:", c["instructions"], "instructions,", c["barriers"], "barriers")
     assert c["barriers"] == 2
     assert c["exponentials"] == 2  # the node's and the foot's kernel W, one a pair
+    v = ptx.count(compiled(kghosts.update_ghosts("conditioned")), "update_ghosts")
+    print("update_ghosts:", v["instructions"], "instructions")
+    assert v["barriers"] == 0 and v["exponentials"] == 0

@@ -32,7 +32,7 @@
 #   options) -> baseline (the same from the tree in the tarball BASELINE, at 80 k, 1.3 M and 5 M) ->
 #   fingerprint (this tree's CUDA fingerprint against BASELINE's, bitwise) ->
 #   reach (cell reaches 2, 3, 4 side by side) -> baselines (one ghost lane; one and eight rate lanes) ->
-#   ghostblocks (the ghost refresh compiled for 24 and 32 blocks an SM, at 80 k and 1.3 M) -> neighbours (the walls case at 80 k and
+#   ghostblocks (the ghost nodes' sums compiled for 24 and 32 blocks an SM, at 80 k and 1.3 M) -> neighbours (the walls case at 80 k and
 #   1.3 M with both fluid neighbour searches, cells and hashgrid, side by side; docs/design.md
 #   "Neighbour search") -> list (the walls case at 80 k, 1.3 M and 5 M with the cells and the
 #   particles' neighbour lists side by side) -> plate (the leaning plate's face profiles and node modes at -45 and
@@ -111,7 +111,7 @@ want baselines && [ -z "${WSPH_GHOST_LANES:-}" ] && step bench_lanes1 60 "$OUT/b
   python3 -m tools.bench.bench --case walls --devices cuda --profile --sizes 8e4 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_lanes1.json"
 want bench && step bench_rates1 60 "$OUT/bench_walls_rates1.json" env WSPH_RATE_LANES=1 \
   python3 -m tools.bench.bench --case walls --devices cuda --profile --sizes 8e4 3.2e5 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_rates1.json"
-# the ghost refresh compiled for 24 and 32 blocks an SM (fewer registers, some spilled: SolidSet.GHOST_MIN_BLOCKS)
+# the ghost nodes' sums compiled for 24 and 32 blocks an SM (fewer registers, some spilled: SolidSet.GHOST_MIN_BLOCKS)
 for nb in 24 32; do want ghostblocks && step "bench_ghostblocks$nb" 90 "$OUT/bench_walls_ghostblocks$nb.json" env WSPH_GHOST_MIN_BLOCKS=$nb \
   python3 -m tools.bench.bench --case walls --devices cuda --profile --sizes 8e4 1.3e6 --target-seconds 1 --out "$OUT/bench_walls_ghostblocks$nb.json"; done
 want baselines && step bench_rates8 60 "$OUT/bench_walls_rates8.json" env WSPH_RATE_LANES=8 \

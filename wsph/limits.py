@@ -30,8 +30,9 @@ HOST_BYTES_PER_POINT = 340
 
 #: device bytes per fluid particle or ghost: README "Performance" measures 161-326 B per fluid
 #: particle on the device (ghosts and the particle records included; the most at small sizes),
-#: rounded up
-DEVICE_BYTES_PER_PARTICLE = 330
+#: and the ghost nodes' sums add 104 B a node slot in use (``SolidSet.slot_sums``: 12 B a fluid
+#: particle in the walls bench at 20 k, its CPU tracked peak 191 -> 202 B), rounded up
+DEVICE_BYTES_PER_PARTICLE = 340
 
 #: device bytes per fluid particle that the "hashgrid" neighbour search adds (``Numerics.
 #: neighbour_search``): the points (x, z, 0), the grid's cell and id arrays (Warp reserves 1.5 n of

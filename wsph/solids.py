@@ -3,7 +3,8 @@ and the ghost cells, and the per-stage refresh of every node slot.
 
 ``build_solids`` lays out the ghosts (``wsph.ghosts``, numpy) and uploads them; at every RK4 stage
 ``SolidSet.refresh`` moves the bodies to t + c dt (``kernels.motion``) and refreshes every node
-slot (``kernels.ghosts.update_ghosts``: MLS at the node, then the ghost's values).
+slot (``kernels.ghosts.node_slot_sums``: the MLS and Shepard sums, then ``update_ghosts``: the
+ghost's values from them).
 """
 from __future__ import annotations
 
@@ -40,9 +41,9 @@ class SolidSet:
     #: CUDA threads sharing one node slot's neighbour loops (one warp); WSPH_GHOST_LANES=1 gives
     #: the one-thread-per-slot launch (a fallback and a baseline for tools/bench/bench.py)
     GHOST_LANES = int(os.environ.get("WSPH_GHOST_LANES", "32"))
-    #: blocks an SM that the ghost refresh is compiled for (CUDA launch bounds; 0: none, the
-    #: compiler's 110 registers); WSPH_GHOST_MIN_BLOCKS sets it to measure fewer registers against
-    #: their spills (``kernels.ghosts.update_ghosts``)
+    #: blocks an SM that the ghost nodes' sums are compiled for (CUDA launch bounds; 0: none, the
+    #: compiler's 96 registers); WSPH_GHOST_MIN_BLOCKS sets it to measure fewer registers against
+    #: their spills (``kernels.ghosts.node_slot_sums``)
     GHOST_MIN_BLOCKS = int(os.environ.get("WSPH_GHOST_MIN_BLOCKS", "0"))
 
     def __init__(self, container, bodies, blocks, numerics, device, r_search, absorbers=()):
@@ -120,6 +121,7 @@ class SolidSet:
         g.node_sector = wp.array(i32(sector), dtype=wp.int32, device=device)
         self.active_slots = wp.array(i32(np.flatnonzero(np.asarray(sector).reshape(-1) != kg.EMPTY_SLOT)),
                                      dtype=wp.int32, device=device)
+        self.slot_sums = wp.zeros(self.active_slots.shape[0], dtype=kg.SlotSums, device=device)
         ns = n * NODE_SLOTS
         g.p = _empty(float, device, ns)
         g.rho = wp.full(ns, numerics.rho0, dtype=float, device=device)
@@ -267,11 +269,14 @@ class SolidSet:
             return
         self.kinematics(time, dt, c_stage)
         lanes = self.ghost_lanes
-        update = kg.update_ghosts(neighbours.search, self.numerics.ghost_velocity,
-                                  self.GHOST_MIN_BLOCKS if lanes == 32 else 0)
-        wp.launch_tiled(update, dim=[self.active_slots.shape[0]], block_dim=lanes,
-                        device=self.device, inputs=[self.active_slots, lanes, neighbours.fluid, state.x, state.u, state.rho, state.mass,
-                                self.ghosts, self.solids, prm, kinterp.MLS_MIN_NEIGHBOURS, kinterp.MLS_MIN_DET_RATIO])
+        sums = kg.node_slot_sums(neighbours.search, self.GHOST_MIN_BLOCKS if lanes == 32 else 0)
+        n = self.active_slots.shape[0]
+        wp.launch_tiled(sums, dim=[n], block_dim=lanes, device=self.device,
+                        inputs=[self.active_slots, lanes, neighbours.fluid, state.x, state.u, state.rho, state.mass,
+                                self.ghosts, self.solids, prm, self.slot_sums])
+        wp.launch(kg.update_ghosts(self.numerics.ghost_velocity), dim=n, device=self.device,
+                  inputs=[self.active_slots, self.slot_sums, self.ghosts, self.solids, prm, kinterp.MLS_MIN_NEIGHBOURS,
+                          kinterp.MLS_MIN_DET_RATIO])
 
     def mode_counts(self, modes) -> dict:
         """Node slots by interpolation mode (MLS, Shepard fallback, dry, hidden), from a host copy
@@ -331,5 +336,6 @@ def empty_solids(device) -> SolidSet:
     s.solids, s.ghosts = sol, g
     s.host_sector = np.zeros((0, NODE_SLOTS))
     s.active_slots = _empty(wp.int32, device)
+    s.slot_sums = _empty(kg.SlotSums, device)
     s.ghost_lanes = 1
     return s

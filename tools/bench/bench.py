@@ -49,7 +49,7 @@ Profile (``--profile``): after the timed steps, ``--profile-steps`` eager
 (non-graph) steps with every ``wp.launch``, ``wp.launch_tiled`` and
 ``wp.HashGrid.build`` / ``wp.utils.radix_sort_pairs`` call wrapped (module attributes patched for the duration,
 so the solver code is unchanged) and grouped by kernel: neighbour build, ghost
-MLS (update_ghosts), density gradient, rates at stage 1 (diffusion computed)
+MLS (node_slot_sums, update_ghosts), density gradient, rates at stage 1 (diffusion computed)
 and at stages 2-4 (frozen), RK4 updates, dt reduction, other.
   - CUDA: each wrapped call is bracketed by wp.timing_begin(TIMING_ALL) /
     wp.timing_end(), i.e. CUDA-event device times of every kernel, builtin kernel
@@ -403,7 +403,7 @@ RUNNERS = {"walls": run_walls, "block": run_block}
 # -- profile -------------------------------------------------------------------------------
 GROUPS = (  # (group id, label) in table order
     ("neighbour_build", "neighbour build (cell sort, HashGrid)"),
-    ("ghost_mls", "ghost MLS (update_ghosts)"),
+    ("ghost_mls", "ghost MLS (node_slot_sums, update_ghosts)"),
     ("density_gradient", "density gradient (renormalisation)"),
     ("rates_first", "rates, stage 1 (diffusion computed)"),
     ("rates_frozen", "rates, stages 2-4 (frozen diffusion)"),
@@ -413,7 +413,7 @@ GROUPS = (  # (group id, label) in table order
 )
 _KEY_GROUP = {"cell_keys": "neighbour_build", "gather_particles": "neighbour_build",
               "take_sorted": "neighbour_build", "cell_first": "neighbour_build", "hash_grid_points": "neighbour_build",
-              "update_ghosts": "ghost_mls", "density_gradient": "density_gradient",
+              "node_slot_sums": "ghost_mls", "update_ghosts": "ghost_mls", "density_gradient": "density_gradient",
               "density_gradient_lane_sum": "density_gradient", "fluid_rates": "rates",
               "rk4_stage": "rk4_update", "rk4_finish": "rk4_update", "speed_accel_max": "dt_reduction",
               "choose_time_step": "dt_reduction"}

@@ -20,7 +20,8 @@ PTX is what NVRTC hands to the driver, not the machine code (SASS) the card runs
 a model, good for comparing two trees or two variants of a pass, not a measurement: the time is
 the bench's (``tools.bench.bench``). README "Performance" reads the rates pass's counts against
 the card's issue rate. The kernels: the frozen and the first-stage rates, the density gradient
-(with ghosts, the shifted Gaussian: ``kernel_tail_order`` 0) and the ghost refresh, for the
+(with ghosts, the shifted Gaussian: ``kernel_tail_order`` 0) and the ghost refresh (the node slots'
+sums, then their ghost values), for the
 neighbour search ``--search`` (``Numerics.neighbour_search``; "list": the passes that read the
 particles' neighbour lists, their row-span loop for an overflowing particle compiled in beside).
 """
@@ -55,13 +56,14 @@ def kernels(diffusion: str, search: str) -> dict:
         "rates_frozen": kfluid.rates_pass(diffusion, True, True, search, *tail),
         "rates_first": kfluid.rates_pass(diffusion, False, True, search, *tail),
         "density_gradient": kfluid.density_gradient_pass(True, search, *tail),
-        "update_ghosts": kghosts.update_ghosts(search, "conditioned"),
+        "node_slot_sums": kghosts.node_slot_sums(search),
+        "update_ghosts": kghosts.update_ghosts("conditioned"),
     }
-    # the ghost refresh is launched tiled, one warp a node slot: compiled for that block size (its
-    # block reduction's single-warp path; Warp's default of 256 threads compiles the multi-warp one)
+    # the ghost nodes' sums are launched tiled, one warp a node slot: compiled for that block size
+    # (its block reduction's single-warp path; Warp's default of 256 threads compiles the multi-warp one)
     from wsph.solids import SolidSet
 
-    passes["update_ghosts"].module.options["block_dim"] = SolidSet.GHOST_LANES
+    passes["node_slot_sums"].module.options["block_dim"] = SolidSet.GHOST_LANES
     if search == "list":  # the lists' build, once a step
         from wsph.kernels import neighbours as kneighbours
 
