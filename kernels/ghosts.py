@@ -217,7 +217,7 @@ def write_ghost_slot(s: int, g: int, b: int, xg: wp.vec2, xn: wp.vec2, share: fl
 #: instead of one a field: each tile reduction ends with a broadcast through shared memory and
 #: two barriers, and fourteen of them were a large share of a slot's instructions (docs/design.md,
 #: "Neighbour search": one reduction a node slot). Every entry is combined across the lanes in the
-#: order its own reduction used, so the values are bitwise those of field-by-field reductions.
+#: order its own reduction used, so the reduced sums are bitwise those of field-by-field reductions.
 SlotSums = wp.types.vector(length=26, dtype=float)
 SLOT_SUMMED = wp.constant(17)
 SLOT_FOOT_SUM = wp.constant(16)
