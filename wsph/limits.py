@@ -121,14 +121,13 @@ def check_device_memory(scene, numerics, device: str) -> None:
         return
     n = len(scene.fluid_arrays()[0])
     g = estimate_ghosts(scene.container, scene.bodies, scene.dx, numerics.r_cut)
+    search = numerics.neighbour_search
+    # what a search adds to each fluid particle beyond the cells' sort
+    extra = {"hashgrid": HASH_GRID_BYTES_PER_PARTICLE, "list": list_bytes_per_particle(numerics)}.get(search, 0)
+    per_fluid = DEVICE_BYTES_PER_PARTICLE + extra
     each = f"{DEVICE_BYTES_PER_PARTICLE} B each"
-    per_fluid = DEVICE_BYTES_PER_PARTICLE
-    if numerics.neighbour_search == "hashgrid":
-        per_fluid += HASH_GRID_BYTES_PER_PARTICLE
-        each = f"{per_fluid} B a fluid particle with the hashgrid search, {DEVICE_BYTES_PER_PARTICLE} B a ghost"
-    elif numerics.neighbour_search == "list":
-        per_fluid += list_bytes_per_particle(numerics)
-        each = f"{per_fluid} B a fluid particle with the list search, {DEVICE_BYTES_PER_PARTICLE} B a ghost"
+    if extra:
+        each = f"{per_fluid} B a fluid particle with the {search} search, {DEVICE_BYTES_PER_PARTICLE} B a ghost"
     need = n * per_fluid + g * DEVICE_BYTES_PER_PARTICLE
     if need > mem:
         raise InputError(f"scene '{scene.name}': {n:,} fluid particles and about {g:,} ghosts need about "
